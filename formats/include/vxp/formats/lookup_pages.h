@@ -1,0 +1,92 @@
+// The lookup table of one level (paper 4.1, 5.1.2): cell -> point id or kEmptyCell, cut into pages of
+// page_size cells. Only non-empty pages are stored, each compressed on its own in the lookup_pages
+// section; the page_directory section says where each page's bytes and points are. A runtime reads the
+// directory once and then any single page, touching only that page's bytes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "vxp/formats/codec.h"
+#include "vxp/formats/package_layout.h"
+
+namespace vxp {
+
+class PackageReader;
+class PackageWriter;
+struct SectionInfo;
+
+inline constexpr std::uint32_t kEmptyCell = 0xFFFFFFFFu;
+
+// Page directory header (32 bytes) and entries (64 bytes each), as on disk (SPEC.md, "page_directory").
+struct PageDirectoryHeader {
+  std::uint32_t page_size[3];   // cells per page along x, y, z; each a power of two
+  std::uint32_t cell_format;    // 1: u32 point id, kEmptyCell for empty
+  std::uint32_t grid_cells;     // cells per axis at this level (2^level)
+  std::uint32_t reserved;
+  std::uint64_t page_count;
+};
+static_assert(sizeof(PageDirectoryHeader) == 32);
+
+struct PageEntry {
+  std::uint32_t page[3];        // page coordinate (cell / page_size)
+  std::uint32_t codec;          // pkg::Codec of this page's bytes
+  std::uint64_t offset;         // from the start of the lookup_pages section
+  std::uint32_t stored_size;
+  std::uint32_t raw_size;       // page_size[0] * page_size[1] * page_size[2] * 4
+  std::uint64_t checksum;       // XXH3-64 of the stored bytes
+  std::uint64_t first_point;    // the page's points are [first_point, first_point + point_count)
+  std::uint32_t point_count;    // non-empty cells in the page
+  std::uint32_t reserved0;
+  std::uint64_t reserved1;
+};
+static_assert(sizeof(PageEntry) == 64);
+
+// Collects the pages of one level and writes its page_directory and lookup_pages sections.
+class LookupPagesBuilder {
+ public:
+  LookupPagesBuilder(std::uint32_t level, std::array<std::uint32_t, 3> page_size, pkg::Codec codec = pkg::Codec::zstd,
+                     int zstd_level = kDefaultZstdLevel);
+  // `cells` holds page_size x*y*z ids, x fastest. An all-empty page is not stored (usage error).
+  void add_page(std::array<std::uint32_t, 3> page, std::span<const std::uint32_t> cells, std::uint64_t first_point,
+                std::uint32_t point_count);
+  // Sorts the directory by Morton code of the page coordinate and appends both sections.
+  void write(PackageWriter& writer);
+
+ private:
+  std::uint32_t level_;
+  std::array<std::uint32_t, 3> page_size_;
+  pkg::Codec codec_;
+  int zstd_level_;
+  std::vector<PageEntry> entries_;
+  std::vector<std::byte> bytes_;
+};
+
+// The lookup table of one level as a reader sees it: the verified directory, and pages read on demand.
+class LookupPages {
+ public:
+  // Reads and checks the page directory of `level` (checksum, header, every entry against the
+  // lookup_pages section). Throws vxp::Error (bad_input) naming the file, section and entry.
+  // The reader must outlive this object (pages are read through it).
+  LookupPages(const PackageReader& reader, std::uint32_t level);
+  LookupPages(const PackageReader&& reader, std::uint32_t level) = delete;
+
+  const PageDirectoryHeader& header() const { return header_; }
+  const std::vector<PageEntry>& entries() const { return entries_; }
+  // The entry of a page coordinate, or nullptr if that page is empty.
+  const PageEntry* find(std::array<std::uint32_t, 3> page) const;
+  // The decoded cells of one page; verifies that page's checksum only.
+  std::vector<std::uint32_t> read_page(const PageEntry& entry) const;
+
+ private:
+  const PackageReader& reader_;
+  const SectionInfo* pages_section_;
+  std::uint32_t level_;
+  PageDirectoryHeader header_{};
+  std::vector<PageEntry> entries_;  // Morton order of page coordinate
+  std::vector<std::uint64_t> keys_;
+};
+
+}  // namespace vxp

@@ -1,0 +1,126 @@
+#include "vxp/formats/lookup_pages.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <string>
+
+#include "vxp/formats/error.h"
+#include "vxp/formats/lod_points.h"
+#include "vxp/formats/package_reader.h"
+#include "vxp/formats/package_writer.h"
+
+namespace vxp {
+
+namespace {
+
+std::uint64_t page_key(const std::uint32_t page[3]) { return morton_code(page[0], page[1], page[2]); }
+
+std::string page_name(const std::uint32_t page[3]) {
+  return "page (" + std::to_string(page[0]) + ", " + std::to_string(page[1]) + ", " + std::to_string(page[2]) + ")";
+}
+
+}  // namespace
+
+LookupPagesBuilder::LookupPagesBuilder(std::uint32_t level, std::array<std::uint32_t, 3> page_size, pkg::Codec codec,
+                                       int zstd_level)
+    : level_(level), page_size_(page_size), codec_(codec), zstd_level_(zstd_level) {
+  for (auto s : page_size)
+    if (s == 0 || !std::has_single_bit(s) || s > 256)
+      throw Error(ErrorKind::usage, "page size " + std::to_string(s) + " is not a power of two in 1..256");
+}
+
+void LookupPagesBuilder::add_page(std::array<std::uint32_t, 3> page, std::span<const std::uint32_t> cells,
+                                  std::uint64_t first_point, std::uint32_t point_count) {
+  const std::size_t expected = std::size_t(page_size_[0]) * page_size_[1] * page_size_[2];
+  if (cells.size() != expected)
+    throw Error(ErrorKind::usage, "lookup page holds " + std::to_string(cells.size()) + " cells, expected " +
+                                      std::to_string(expected));
+  if (std::all_of(cells.begin(), cells.end(), [](std::uint32_t c) { return c == kEmptyCell; }))
+    throw Error(ErrorKind::usage, "lookup page " + page_name(page.data()) + " is empty; empty pages are not stored");
+  auto stored = encode(codec_, std::as_bytes(cells), zstd_level_);
+  PageEntry e{};
+  std::copy(page.begin(), page.end(), e.page);
+  e.codec = static_cast<std::uint32_t>(codec_);
+  e.offset = bytes_.size();
+  e.stored_size = static_cast<std::uint32_t>(stored.size());
+  e.raw_size = static_cast<std::uint32_t>(cells.size_bytes());
+  e.checksum = checksum(stored);
+  e.first_point = first_point;
+  e.point_count = point_count;
+  entries_.push_back(e);
+  bytes_.insert(bytes_.end(), stored.begin(), stored.end());
+}
+
+void LookupPagesBuilder::write(PackageWriter& writer) {
+  std::sort(entries_.begin(), entries_.end(),
+            [](const PageEntry& a, const PageEntry& b) { return page_key(a.page) < page_key(b.page); });
+  for (std::size_t i = 1; i < entries_.size(); ++i)
+    if (page_key(entries_[i - 1].page) == page_key(entries_[i].page))
+      throw Error(ErrorKind::usage, "lookup " + page_name(entries_[i].page) + " added twice");
+  PageDirectoryHeader header{{page_size_[0], page_size_[1], page_size_[2]}, 1, 1u << level_, 0, entries_.size()};
+  std::vector<std::byte> directory(sizeof header + entries_.size() * sizeof(PageEntry));
+  std::memcpy(directory.data(), &header, sizeof header);
+  std::memcpy(directory.data() + sizeof header, entries_.data(), entries_.size() * sizeof(PageEntry));
+  writer.add(pkg::SectionKind::page_directory, level_, directory, {.item_count = entries_.size()});
+  // The pages are compressed one by one already; the section itself is stored as is.
+  SectionInfo pages{pkg::SectionKind::lookup_pages, level_, 0, 0, bytes_.size(), pkg::Codec::none,
+                    pkg::kSectionRequired, 0, entries_.size(), true};
+  writer.add_encoded(pages, bytes_);
+}
+
+LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : reader_(reader), level_(level) {
+  const SectionInfo* dir = reader.find(pkg::SectionKind::page_directory, level);
+  if (!dir) throw_bad_input(reader.path(), "page_directory[" + std::to_string(level) + "]", "section missing");
+  pages_section_ = reader.find(pkg::SectionKind::lookup_pages, level);
+  if (!pages_section_) throw_bad_input(reader.path(), "lookup_pages[" + std::to_string(level) + "]", "section missing");
+  const auto raw = reader.read(*dir);
+  const auto fail = [&](const std::string& what) { throw_bad_input(reader.path(), dir->label(), what); };
+  if (raw.size() < sizeof header_) fail("shorter than its 32-byte header");
+  std::memcpy(&header_, raw.data(), sizeof header_);
+  for (auto s : header_.page_size)
+    if (s == 0 || !std::has_single_bit(s) || s > 256) fail("page size " + std::to_string(s) + " is not a power of two in 1..256");
+  if (header_.cell_format != 1) fail("cell format " + std::to_string(header_.cell_format) + ", expected 1 (u32 point id)");
+  if (level > 20 || header_.grid_cells != (1u << level))
+    fail("grid of " + std::to_string(header_.grid_cells) + " cells does not match level " + std::to_string(level));
+  if ((raw.size() - sizeof header_) % sizeof(PageEntry) != 0 ||
+      (raw.size() - sizeof header_) / sizeof(PageEntry) != header_.page_count || header_.page_count != dir->item_count)
+    fail("page count " + std::to_string(header_.page_count) + " disagrees with the section size or the TOC");
+  entries_.resize(header_.page_count);
+  std::memcpy(entries_.data(), raw.data() + sizeof header_, entries_.size() * sizeof(PageEntry));
+
+  const std::uint64_t cells = std::uint64_t(header_.page_size[0]) * header_.page_size[1] * header_.page_size[2];
+  keys_.reserve(entries_.size());
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    const PageEntry& e = entries_[i];
+    const std::string entry = "entry " + std::to_string(i) + ", " + page_name(e.page) + ": ";
+    for (int a = 0; a < 3; ++a)
+      if (std::uint64_t(e.page[a]) * header_.page_size[a] >= header_.grid_cells) fail(entry + "outside the level's grid");
+    if (e.codec > static_cast<std::uint32_t>(pkg::Codec::zstd)) fail(entry + "unknown codec " + std::to_string(e.codec));
+    if (e.offset > pages_section_->stored_size || e.stored_size > pages_section_->stored_size - e.offset)
+      fail(entry + "bytes lie outside lookup_pages[" + std::to_string(level) + "]");
+    if (e.raw_size != cells * 4) fail(entry + "raw size " + std::to_string(e.raw_size) + ", expected " + std::to_string(cells * 4));
+    if (e.point_count == 0 || e.point_count > cells) fail(entry + "point count " + std::to_string(e.point_count) + " out of range");
+    keys_.push_back(page_key(e.page));
+    if (i > 0 && keys_[i] <= keys_[i - 1]) fail(entry + "not in Morton order (or repeated)");
+  }
+}
+
+const PageEntry* LookupPages::find(std::array<std::uint32_t, 3> page) const {
+  const std::uint64_t key = page_key(page.data());
+  auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+  if (it == keys_.end() || *it != key) return nullptr;
+  return &entries_[static_cast<std::size_t>(it - keys_.begin())];
+}
+
+std::vector<std::uint32_t> LookupPages::read_page(const PageEntry& e) const {
+  const std::string where = reader_.where(*pages_section_) + ": " + page_name(e.page);
+  auto stored = reader_.stored_range(*pages_section_, e.offset, e.stored_size);
+  if (checksum(stored) != e.checksum) throw Error(ErrorKind::bad_input, where + ": checksum mismatch (corrupted)");
+  auto raw = decode(static_cast<pkg::Codec>(e.codec), stored, e.raw_size, where);
+  std::vector<std::uint32_t> cells(raw.size() / 4);
+  std::memcpy(cells.data(), raw.data(), raw.size());
+  return cells;
+}
+
+}  // namespace vxp

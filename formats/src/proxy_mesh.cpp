@@ -1,0 +1,52 @@
+#include "vxp/formats/proxy_mesh.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "vxp/formats/error.h"
+
+namespace vxp {
+
+namespace {
+constexpr std::size_t kProxyHeaderSize = 16;
+}
+
+std::vector<std::byte> encode_proxy_mesh(const ProxyMesh& mesh) {
+  const std::uint32_t counts[2] = {static_cast<std::uint32_t>(mesh.positions.size()),
+                                   static_cast<std::uint32_t>(mesh.triangles.size())};
+  std::vector<std::byte> out(kProxyHeaderSize + mesh.positions.size() * 12 + mesh.triangles.size() * 12);
+  std::memcpy(out.data(), counts, sizeof counts);
+  std::memcpy(out.data() + kProxyHeaderSize, mesh.positions.data(), mesh.positions.size() * 12);
+  std::memcpy(out.data() + kProxyHeaderSize + mesh.positions.size() * 12, mesh.triangles.data(),
+              mesh.triangles.size() * 12);
+  return out;
+}
+
+ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& where) {
+  if (raw.size() < kProxyHeaderSize)
+    throw Error(ErrorKind::bad_input, where + ": " + std::to_string(raw.size()) + " bytes, shorter than its header");
+  std::uint32_t counts[2];
+  std::memcpy(counts, raw.data(), sizeof counts);
+  const std::uint64_t expected = kProxyHeaderSize + std::uint64_t(counts[0]) * 12 + std::uint64_t(counts[1]) * 12;
+  if (raw.size() != expected)
+    throw Error(ErrorKind::bad_input, where + ": " + std::to_string(counts[0]) + " vertices and " +
+                                          std::to_string(counts[1]) + " triangles need " + std::to_string(expected) +
+                                          " bytes, the section has " + std::to_string(raw.size()));
+  ProxyMesh mesh;
+  mesh.positions.resize(counts[0]);
+  mesh.triangles.resize(counts[1]);
+  std::memcpy(mesh.positions.data(), raw.data() + kProxyHeaderSize, mesh.positions.size() * 12);
+  std::memcpy(mesh.triangles.data(), raw.data() + kProxyHeaderSize + mesh.positions.size() * 12,
+              mesh.triangles.size() * 12);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+    for (float c : mesh.positions[i])
+      if (!std::isfinite(c)) throw Error(ErrorKind::bad_input, where + ": vertex " + std::to_string(i) + " is not finite");
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+    for (std::uint32_t v : mesh.triangles[i])
+      if (v >= counts[0])
+        throw Error(ErrorKind::bad_input, where + ": triangle " + std::to_string(i) + " names vertex " +
+                                              std::to_string(v) + " of " + std::to_string(counts[0]));
+  return mesh;
+}
+
+}  // namespace vxp

@@ -1,0 +1,18 @@
+# vxp_runtime: loads packages and renders them with OpenGL 4.5 (headless through EGL).
+add_library(vxp_runtime STATIC
+  src/gl_context.cpp
+  src/gl_check.cpp
+  src/gpu_point_cloud.cpp
+  src/shader_program.cpp)
+add_library(vxp::runtime ALIAS vxp_runtime)
+set_target_properties(vxp_runtime PROPERTIES EXPORT_NAME runtime)
+target_include_directories(vxp_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vxp_runtime PUBLIC vxp_formats glm::glm PkgConfig::EPOXY PkgConfig::EGL
+                                  PRIVATE $<BUILD_INTERFACE:vxp_warnings>)
+file(GLOB VXP_SHADER_FILES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/shaders/*.glsl"
+     "${PROJECT_SOURCE_DIR}/shaders/*.comp" "${PROJECT_SOURCE_DIR}/shaders/*.vert"
+     "${PROJECT_SOURCE_DIR}/shaders/*.geom" "${PROJECT_SOURCE_DIR}/shaders/*.frag")
+vxp_embed_shaders(TARGET vxp_runtime FILES ${VXP_SHADER_FILES})
+install(TARGETS vxp_runtime EXPORT vxpTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,25 @@
+include(GoogleTest)
+
+# Test helpers: a scratch folder per test and a few package builders.
+add_library(vxp_test_support STATIC support/test_support.cpp)
+target_include_directories(vxp_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(vxp_test_support PUBLIC vxp_formats GTest::gtest PRIVATE vxp_warnings)
+
+function(vxp_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE vxp_test_support ${ARG_LIBS} GTest::gtest_main vxp_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABEL}" DISCOVERY_TIMEOUT 60
+                       EXTRA_ARGS --gtest_color=no)
+endfunction()
+
+vxp_add_test(formats_tests LABEL formats
+  SOURCES formats/codec_test.cpp formats/package_roundtrip_test.cpp formats/package_corruption_test.cpp
+          formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp)
+vxp_add_test(runtime_tests LABEL runtime
+  SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp LIBS vxp_runtime)
+vxp_add_test(cli_tests LABEL tools
+  SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
+add_dependencies(cli_tests vxp)
+set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

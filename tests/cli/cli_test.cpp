@@ -1,0 +1,113 @@
+// The `vxp` binary as a user runs it: help, exit codes, messages.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+#include "vxp/formats/package_layout.h"
+
+namespace {
+
+struct CommandResult {
+  int exit_code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+CommandResult vxp_run(const std::string& args) {
+  const auto err_file = std::filesystem::temp_directory_path() / ("vxp-cli-stderr-" + std::to_string(::getpid()));
+  const std::string command = std::string(VXP_BINARY) + " " + args + " 2>" + err_file.string();
+  CommandResult run{};
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) run.out.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream in(err_file);
+  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::filesystem::remove(err_file);
+  return run;
+}
+
+const char* kSubcommands[] = {"voxelize", "build-svo", "extract-lod-points", "bake-lookup", "simplify-proxy",
+                              "convert",  "inspect",   "render",             "bench"};
+
+}  // namespace
+
+TEST(Cli, HelpListsEverySubcommand) {
+  const CommandResult run = vxp_run("--help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* sub : kSubcommands) EXPECT_NE(run.out.find(sub), std::string::npos) << sub;
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* sub : kSubcommands) {
+    const CommandResult run = vxp_run(std::string(sub) + " --help");
+    EXPECT_EQ(run.exit_code, 0) << sub;
+    EXPECT_NE(run.out.find(sub), std::string::npos) << sub << ": " << run.out;
+  }
+}
+
+TEST(Cli, NoSubcommandOrAnUnknownOptionIsAUsageError) {
+  EXPECT_EQ(vxp_run("").exit_code, 1);
+  EXPECT_EQ(vxp_run("inspect --no-such-flag x.vxp").exit_code, 1);
+  EXPECT_EQ(vxp_run("frobnicate").exit_code, 1);
+}
+
+TEST(Cli, AMissingPackageIsBadInputNamingTheFile) {
+  const CommandResult run = vxp_run("inspect /nonexistent/nothing.vxp");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("/nonexistent/nothing.vxp"), std::string::npos) << run.err;
+}
+
+TEST(Cli, InspectShowsSectionsLevelsAndTransform) {
+  const auto path = vxp::test::scratch_dir() / "sphere.vxp";
+  vxp::test::write_sphere_package(path);
+  const CommandResult text = vxp_run("inspect " + path.string());
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  for (const char* expected : {"lod_points", "page_directory", "lookup_pages", "proxy_mesh", "finest level 5",
+                               "bytes/voxel", "analytic sphere"})
+    EXPECT_NE(text.out.find(expected), std::string::npos) << expected << "\n" << text.out;
+
+  const CommandResult json = vxp_run("inspect --json " + path.string());
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const auto summary = nlohmann::json::parse(json.out);
+  EXPECT_EQ(summary["format"]["major"], vxp::pkg::kFormatMajor);
+  ASSERT_EQ(summary["levels"].size(), 3u);
+  EXPECT_EQ(summary["levels"][2]["voxels"], vxp::test::sphere_points(5).size());
+  EXPECT_GT(summary["levels"][2]["bytes_per_voxel"]["total"].get<double>(), 0.0);
+  EXPECT_EQ(summary["metadata"]["grid"]["voxel_size"], 0.25);
+}
+
+TEST(Cli, VerifyPassesAGoodPackageAndExits2NamingTheDamagedSection) {
+  const auto dir = vxp::test::scratch_dir();
+  vxp::test::write_sphere_package(dir / "good.vxp");
+  const CommandResult good = vxp_run("inspect --verify " + (dir / "good.vxp").string());
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("verified"), std::string::npos);
+
+  auto bytes = vxp::test::read_file(dir / "good.vxp");
+  // Flip a bit in the middle of the last section before the TOC (lookup_pages of the finest level).
+  vxp::pkg::Header header;
+  std::memcpy(&header, bytes.data(), sizeof header);
+  bytes[header.toc_offset - 200] ^= std::byte{0x10};
+  vxp::test::write_file(dir / "bad.vxp", bytes);
+  const CommandResult bad = vxp_run("inspect --verify " + (dir / "bad.vxp").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find((dir / "bad.vxp").string()), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("lookup_pages[5]"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, PendingSubcommandsSaySoAndFail) {
+  const CommandResult run = vxp_run("bench x");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("not implemented yet"), std::string::npos) << run.err;
+}

@@ -1,0 +1,23 @@
+# tools/: the offline stages (each a library that tests call) and the `vxp` command line over them.
+
+# Helpers every tool shares: progress bars, atomic output files.
+add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp)
+target_include_directories(vxp_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vxp_tool_common PUBLIC vxp_formats PRIVATE vxp_warnings)
+
+add_library(vxp_inspect STATIC inspect/inspect.cpp)
+target_link_libraries(vxp_inspect PUBLIC vxp_formats vxp_tool_common OpenMeshCore PRIVATE vxp_warnings)
+# OpenMesh's imported target does not mark its headers as system headers; keep their warnings out.
+target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMeshCore,INTERFACE_INCLUDE_DIRECTORIES>)
+
+add_executable(vxp
+  cli/main.cpp
+  cli/command_inspect.cpp
+  cli/command_pending.cpp)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
+install(TARGETS vxp)
+
+# OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour
+# property grows inside our functions (request_vertex_colors + add_vertex). Nothing of ours is uninitialized.
+set(VXP_OPENMESH_COLOR_FLAGS -Wno-maybe-uninitialized CACHE INTERNAL "")
+set_source_files_properties(inspect/inspect.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

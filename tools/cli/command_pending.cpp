@@ -1,0 +1,45 @@
+// Subcommands whose issues have not landed. Each is registered with its real name and --help so that
+// scripts can discover it, and refuses to run with a message naming the issue that brings it.
+#include "command.h"
+#include "vxp/formats/error.h"
+
+namespace vxp::cli {
+
+CLI::App* add_pending_command(CLI::App& app, const char* name, const char* description, const char* issue) {
+  CLI::App* sub = app.add_subcommand(name, std::string(description) + " [not implemented yet: " + issue + "]");
+  // Accept (and ignore) whatever arguments the finished command will take, so the message below is
+  // what the user sees rather than a complaint about an argument (no fallthrough: the app would refuse them).
+  sub->fallthrough(false);
+  sub->allow_extras();
+  sub->callback([name, issue] {
+    throw Error(ErrorKind::usage, std::string("'vxp ") + name + "' is not implemented yet (" + issue + ")");
+  });
+  return sub;
+}
+
+void add_voxelize_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "voxelize", "Conservative surface voxelization of a mesh into an OpenVDB file", "issue 3");
+}
+void add_build_svo_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "build-svo", "Build the sparse voxel octree of a voxelized mesh", "issue 4");
+}
+void add_extract_lod_points_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "extract-lod-points", "Write the voxel point cloud of every level", "issue 4");
+}
+void add_bake_lookup_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "bake-lookup", "Bake the paged lookup table of every level", "issue 4");
+}
+void add_simplify_proxy_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "simplify-proxy", "Build the simplified enclosing proxy mesh", "issue 4");
+}
+void add_convert_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "convert", "Run every offline stage: mesh to .vxp package", "issue 4");
+}
+void add_render_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "render", "Render a package headless (EGL) to PNG/EXR", "issue 5");
+}
+void add_bench_command(CLI::App& app, const GlobalOptions&) {
+  add_pending_command(app, "bench", "Measure run time against error", "issue 6");
+}
+
+}  // namespace vxp::cli

@@ -1,0 +1,297 @@
+#include "inspect.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <cinttypes>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "tools/common/atomic_output.h"
+#include "vxp/formats/error.h"
+#include "vxp/formats/lod_points.h"
+#include "vxp/formats/lookup_pages.h"
+#include "vxp/formats/metadata.h"
+#include "vxp/formats/proxy_mesh.h"
+
+namespace vxp {
+
+namespace {
+
+using nlohmann::json;
+
+std::string kind_name(const SectionInfo& s) {
+  auto name = pkg::section_kind_name(s.kind);
+  return name.empty() ? "unknown(" + std::to_string(static_cast<std::uint32_t>(s.kind)) + ")" : std::string(name);
+}
+
+std::string human_bytes(double bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int unit = 0;
+  while (bytes >= 1024.0 && unit < 4) {
+    bytes /= 1024.0;
+    ++unit;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, unit == 0 ? "%.0f %s" : "%.2f %s", bytes, units[unit]);
+  return buf;
+}
+
+}  // namespace
+
+json inspect_package(const PackageReader& reader) {
+  json out;
+  out["file"] = reader.path().string();
+  out["format"] = {{"major", reader.major()}, {"minor", reader.minor()}};
+  out["file_bytes"] = reader.file_size();
+
+  json sections = json::array();
+  std::map<std::uint32_t, json> levels;
+  for (const auto& s : reader.sections()) {
+    json entry = {{"kind", kind_name(s)},
+                  {"offset", s.offset},
+                  {"stored_bytes", s.stored_size},
+                  {"raw_bytes", s.raw_size},
+                  {"codec", s.known ? std::string(pkg::codec_name(s.codec)) : "?"},
+                  {"ratio", s.stored_size ? double(s.raw_size) / double(s.stored_size) : 0.0},
+                  {"items", s.item_count},
+                  {"required", (s.flags & pkg::kSectionRequired) != 0}};
+    if (s.level != pkg::kNoLevel) {
+      entry["level"] = s.level;
+      auto& level = levels[s.level];
+      level["level"] = s.level;
+      level["sections"][kind_name(s)] = s.stored_size;
+      if (s.kind == pkg::SectionKind::lod_points) level["voxels"] = s.item_count;
+      if (s.kind == pkg::SectionKind::page_directory) level["pages"] = s.item_count;
+    }
+    sections.push_back(entry);
+  }
+  out["sections"] = sections;
+
+  json per_level = json::array();
+  for (auto& [index, level] : levels) {
+    if (level.contains("voxels") && level["voxels"].get<std::uint64_t>() > 0) {
+      const double voxels = level["voxels"].get<double>();
+      double total = 0;
+      for (auto& [kind, bytes] : level["sections"].items()) {
+        level["bytes_per_voxel"][kind] = bytes.get<double>() / voxels;
+        total += bytes.get<double>();
+      }
+      level["bytes_per_voxel"]["total"] = total / voxels;
+    }
+    per_level.push_back(level);
+  }
+  out["levels"] = per_level;
+
+  if (reader.find(pkg::SectionKind::metadata)) {
+    const Metadata m = read_metadata(reader);
+    out["metadata"] = to_json(m);
+  }
+  return out;
+}
+
+std::string format_inspection(const json& summary) {
+  std::ostringstream os;
+  os << summary["file"].get<std::string>() << "\n";
+  os << "  format " << summary["format"]["major"] << "." << summary["format"]["minor"] << ", "
+     << human_bytes(summary["file_bytes"].get<double>()) << ", " << summary["sections"].size() << " sections\n";
+  if (summary.contains("metadata")) {
+    const auto& m = summary["metadata"];
+    const auto& g = m["grid"];
+    os << "  source      " << m["source"]["file"].get<std::string>() << "\n";
+    os << "  bounds      " << m["source"]["bounds_min"].dump() << " .. " << m["source"]["bounds_max"].dump() << "\n";
+    os << "  grid        finest level " << g["finest_level"] << " (" << (1ull << g["finest_level"].get<int>())
+       << "^3), voxel size " << g["voxel_size"].dump() << ", origin " << g["origin"].dump() << "\n";
+    for (auto& [stage, info] : m["stages"].items()) os << "  stage       " << stage << " " << info.dump() << "\n";
+  }
+  os << "\n  " << std::left;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-22s %5s %12s %12s %6s %7s %12s\n", "section", "level", "raw", "stored", "codec",
+                "ratio", "items");
+  os << line;
+  for (const auto& s : summary["sections"]) {
+    std::snprintf(line, sizeof line, "  %-22s %5s %12s %12s %6s %6.2fx %12" PRIu64 "\n",
+                  s["kind"].get<std::string>().c_str(),
+                  s.contains("level") ? std::to_string(s["level"].get<int>()).c_str() : "-",
+                  human_bytes(s["raw_bytes"].get<double>()).c_str(), human_bytes(s["stored_bytes"].get<double>()).c_str(),
+                  s["codec"].get<std::string>().c_str(), s["ratio"].get<double>(), s["items"].get<std::uint64_t>());
+    os << line;
+  }
+  if (!summary["levels"].empty()) {
+    os << "\n  level       voxels    pages   bytes/voxel by section\n";
+    for (const auto& l : summary["levels"]) {
+      std::snprintf(line, sizeof line, "  %5d %12" PRIu64 " %8" PRIu64 "  ", l["level"].get<int>(),
+                    l.value("voxels", std::uint64_t{0}), l.value("pages", std::uint64_t{0}));
+      os << line;
+      if (l.contains("bytes_per_voxel"))
+        for (auto& [kind, bpv] : l["bytes_per_voxel"].items()) {
+          std::snprintf(line, sizeof line, " %s %.2f", kind.c_str(), bpv.get<double>());
+          os << line;
+        }
+      os << "\n";
+    }
+  }
+  return os.str();
+}
+
+std::uint64_t verify_package(const PackageReader& reader) {
+  std::uint64_t checks = 0;
+  // Every section: checksum of the stored bytes, and decoding to the raw size.
+  for (const auto& s : reader.sections()) {
+    reader.stored(s);
+    ++checks;
+    if (s.known && s.codec != pkg::Codec::draco) {
+      reader.read(s);
+      ++checks;
+    }
+  }
+  const Metadata metadata = read_metadata(reader);
+  ++checks;
+  if (const auto* proxy = reader.find(pkg::SectionKind::proxy_mesh)) {
+    decode_proxy_mesh(reader.read(*proxy), reader.where(*proxy));
+    ++checks;
+  }
+
+  for (std::uint32_t level : reader.levels(pkg::SectionKind::lod_points)) {
+    const SectionInfo& section = *reader.find(pkg::SectionKind::lod_points, level);
+    const std::string where = reader.where(section);
+    if (level > metadata.grid.finest_level)
+      throw Error(ErrorKind::bad_input, where + ": level is finer than the grid's finest level " +
+                                            std::to_string(metadata.grid.finest_level));
+    const auto raw = reader.read(section);
+    const auto points = point_records(raw, section.item_count, where);
+    const std::uint32_t cells = 1u << level;
+    std::uint64_t previous = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const auto& p = points[i];
+      if (p.x >= cells || p.y >= cells || p.z >= cells)
+        throw Error(ErrorKind::bad_input, where + ": point " + std::to_string(i) + " lies outside the level's " +
+                                              std::to_string(cells) + "^3 grid");
+      const std::uint64_t key = morton_code(p.x, p.y, p.z);
+      if (i > 0 && key <= previous)
+        throw Error(ErrorKind::bad_input, where + ": point " + std::to_string(i) + " breaks Morton order (or repeats a cell)");
+      previous = key;
+    }
+    checks += points.size();
+
+    if (!reader.find(pkg::SectionKind::page_directory, level)) continue;
+    const LookupPages lookup(reader, level);
+    const auto& size = lookup.header().page_size;
+    std::uint64_t mapped = 0;
+    for (const auto& entry : lookup.entries()) {
+      const auto page = lookup.read_page(entry);
+      const std::string page_where = where + ": lookup page (" + std::to_string(entry.page[0]) + ", " +
+                                     std::to_string(entry.page[1]) + ", " + std::to_string(entry.page[2]) + ")";
+      std::uint32_t filled = 0;
+      for (std::uint32_t z = 0; z < size[2]; ++z)
+        for (std::uint32_t y = 0; y < size[1]; ++y)
+          for (std::uint32_t x = 0; x < size[0]; ++x) {
+            const std::uint32_t id = page[(std::size_t(z) * size[1] + y) * size[0] + x];
+            if (id == kEmptyCell) continue;
+            ++filled;
+            const std::uint32_t cx = entry.page[0] * size[0] + x, cy = entry.page[1] * size[1] + y,
+                                cz = entry.page[2] * size[2] + z;
+            if (id >= points.size())
+              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " + std::to_string(cy) +
+                                                    ", " + std::to_string(cz) + ") names point " + std::to_string(id) +
+                                                    " of " + std::to_string(points.size()));
+            if (id < entry.first_point || id >= entry.first_point + entry.point_count)
+              throw Error(ErrorKind::bad_input, page_where + ": point " + std::to_string(id) +
+                                                    " lies outside the page's point range");
+            const auto& p = points[id];
+            if (p.x != cx || p.y != cy || p.z != cz)
+              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " + std::to_string(cy) +
+                                                    ", " + std::to_string(cz) + ") names point " + std::to_string(id) +
+                                                    " which lies in another cell");
+          }
+      if (filled != entry.point_count)
+        throw Error(ErrorKind::bad_input, page_where + ": " + std::to_string(filled) + " non-empty cells, directory says " +
+                                              std::to_string(entry.point_count));
+      mapped += filled;
+      checks += page.size();
+    }
+    if (mapped != points.size())
+      throw Error(ErrorKind::bad_input, where + ": the lookup table maps " + std::to_string(mapped) + " of " +
+                                            std::to_string(points.size()) + " points");
+  }
+  return checks;
+}
+
+namespace {
+
+using ExportMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+void write_mesh_file(ExportMesh& mesh, const std::filesystem::path& output, OpenMesh::IO::Options options) {
+  write_atomically(output, [&](const std::filesystem::path& temporary) {
+    if (!OpenMesh::IO::write_mesh(mesh, temporary.string(), options))
+      throw_environment(output, "OpenMesh could not write the file");
+  });
+}
+
+void extract_proxy(const PackageReader& reader, const Metadata& metadata, const std::filesystem::path& output) {
+  const auto* section = reader.find(pkg::SectionKind::proxy_mesh);
+  if (!section) throw_bad_input(reader.path(), "proxy_mesh", "the package has no proxy (run simplify-proxy)");
+  const ProxyMesh proxy = decode_proxy_mesh(reader.read(*section), reader.where(*section));
+  ExportMesh mesh;
+  std::vector<ExportMesh::VertexHandle> vertices;
+  for (const auto& p : proxy.positions) {
+    auto o = metadata.grid.normalized_to_object({p[0], p[1], p[2]});
+    vertices.push_back(mesh.add_vertex(ExportMesh::Point(float(o[0]), float(o[1]), float(o[2]))));
+  }
+  for (const auto& t : proxy.triangles) mesh.add_face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+  write_mesh_file(mesh, output, OpenMesh::IO::Options::Default);
+}
+
+void extract_points(const PackageReader& reader, const Metadata& metadata, std::uint32_t level,
+                    const std::filesystem::path& output) {
+  const auto* section = reader.find(pkg::SectionKind::lod_points, level);
+  if (!section) throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
+  if (output.extension() != ".ply") throw Error(ErrorKind::usage, output.string() + ": points are written as .ply");
+  const auto raw = reader.read(*section);
+  const auto records = point_records(raw, section->item_count, reader.where(*section));
+  ExportMesh mesh;
+  mesh.request_vertex_normals();
+  mesh.request_vertex_colors();
+  const double scale = std::ldexp(1.0, static_cast<int>(metadata.grid.finest_level - level));
+  for (const auto& r : records) {
+    const Point p = decode_point(r);
+    const auto o = metadata.grid.voxel_to_object({(p.cell.x + 0.5) * scale, (p.cell.y + 0.5) * scale, (p.cell.z + 0.5) * scale});
+    auto v = mesh.add_vertex(ExportMesh::Point(float(o[0]), float(o[1]), float(o[2])));
+    mesh.set_normal(v, ExportMesh::Normal(p.normal.x, p.normal.y, p.normal.z));
+    mesh.set_color(v, ExportMesh::Color(p.srgba.r, p.srgba.g, p.srgba.b));
+  }
+  write_mesh_file(mesh, output,
+                  OpenMesh::IO::Options::Binary | OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexColor);
+}
+
+}  // namespace
+
+void extract_section(const PackageReader& reader, const std::string& what, const std::filesystem::path& output) {
+  const Metadata metadata = read_metadata(reader);
+  if (what == "metadata") {
+    const auto* section = reader.find(pkg::SectionKind::metadata);
+    const auto bytes = reader.read(*section);
+    write_atomically(output, [&](const std::filesystem::path& temporary) {
+      std::ofstream file(temporary, std::ios::binary);
+      file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      if (!file.flush()) throw_environment(output, "cannot write");
+    });
+  } else if (what == "proxy") {
+    const auto ext = output.extension();
+    if (ext != ".obj" && ext != ".ply") throw Error(ErrorKind::usage, output.string() + ": the proxy is written as .obj or .ply");
+    extract_proxy(reader, metadata, output);
+  } else if (what.rfind("points:", 0) == 0) {
+    const std::string level_text = what.substr(7);
+    char* end = nullptr;
+    const unsigned long level = std::strtoul(level_text.c_str(), &end, 10);
+    if (level_text.empty() || *end != 0 || level > 30)
+      throw Error(ErrorKind::usage, "--extract points:LEVEL needs a level number, got '" + level_text + "'");
+    extract_points(reader, metadata, static_cast<std::uint32_t>(level), output);
+  } else {
+    throw Error(ErrorKind::usage, "--extract takes metadata, proxy or points:LEVEL, not '" + what + "'");
+  }
+}
+
+}  // namespace vxp

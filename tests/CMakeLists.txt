@@ -23,3 +23,12 @@ vxp_add_test(cli_tests LABEL tools
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")
+
+# cmake --install, then an engine-like project that does find_package(vxp) and links vxp::runtime.
+add_executable(write_sample_package install/write_sample_package.cpp)
+target_link_libraries(write_sample_package PRIVATE vxp_test_support vxp_warnings)
+add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-test -DSAMPLE_WRITER=$<TARGET_FILE:write_sample_package>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)

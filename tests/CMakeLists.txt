@@ -32,3 +32,4 @@ add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-test -DSAMPLE_WRITER=$<TARGET_FILE:write_sample_package>
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
 set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)
+add_subdirectory(voxelize)

@@ -10,11 +10,15 @@ target_link_libraries(vxp_inspect PUBLIC vxp_formats vxp_tool_common OpenMeshCor
 # OpenMesh's imported target does not mark its headers as system headers; keep their warnings out.
 target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMeshCore,INTERFACE_INCLUDE_DIRECTORIES>)
 
+add_subdirectory(mesh_import)
+add_subdirectory(voxelize)
+
 add_executable(vxp
   cli/main.cpp
   cli/command_inspect.cpp
+  cli/command_voxelize.cpp
   cli/command_pending.cpp)
-target_link_libraries(vxp PRIVATE vxp_inspect vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_voxelize vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
 install(TARGETS vxp)
 
 # OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour

@@ -17,9 +17,6 @@ CLI::App* add_pending_command(CLI::App& app, const char* name, const char* descr
   return sub;
 }
 
-void add_voxelize_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "voxelize", "Conservative surface voxelization of a mesh into an OpenVDB file", "issue 3");
-}
 void add_build_svo_command(CLI::App& app, const GlobalOptions&) {
   add_pending_command(app, "build-svo", "Build the sparse voxel octree of a voxelized mesh", "issue 4");
 }

@@ -27,23 +27,25 @@ using Mesh = OpenMesh::PolyMesh_ArrayKernelT<ImportTraits>;
 // vertex; then lets OpenMesh's own importer build the mesh (it duplicates vertices of non-manifold faces).
 class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
  public:
-  explicit CheckingImporter(Mesh& mesh) : ImporterT<Mesh>(mesh), mesh_(mesh) {}
+  // `one_based`: report indices as the file writes them (OBJ counts from 1).
+  CheckingImporter(Mesh& mesh, bool one_based) : ImporterT<Mesh>(mesh), mesh_(mesh), one_based_(one_based) {}
 
   OpenMesh::FaceHandle add_face(const VHandles& indices) override {
     const std::uint64_t face = faces_seen_++;
     for (const auto& vh : indices) {
       if (!bad_index_ && (vh.idx() < 0 || static_cast<std::size_t>(vh.idx()) >= mesh_.n_vertices())) {
         std::ostringstream what;
-        what << "vertex index " << vh.idx() << " out of range (mesh has " << mesh_.n_vertices() << " vertices)";
-        bad_index_ = "face " + std::to_string(face) + ": " + what.str();
+        what << "vertex index " << vh.idx() + (one_based_ ? 1 : 0) << " out of range (mesh has " << mesh_.n_vertices()
+             << " vertices" << (one_based_ ? "; OpenMesh skips vertex lines it cannot parse, such as 'v nan 0 0'" : "") << ")";
+        bad_index_ = "face " + std::to_string(face + (one_based_ ? 1 : 0)) + ": " + what.str();
       }
     }
-    if (bad_index_) return {};
+    if (bad_index_) return OpenMesh::FaceHandle();
     for (std::size_t a = 0; a < indices.size(); ++a)
       for (std::size_t b = a + 1; b < indices.size(); ++b)
         if (indices[a] == indices[b]) {
           ++degenerate_;
-          return {};
+          return OpenMesh::FaceHandle();
         }
     return ImporterT<Mesh>::add_face(indices);
   }
@@ -53,6 +55,7 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
 
  private:
   Mesh& mesh_;
+  bool one_based_;
   std::uint64_t faces_seen_ = 0;
   std::uint64_t degenerate_ = 0;
   std::optional<std::string> bad_index_;
@@ -61,14 +64,14 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
 // Keeps OpenMesh's reader chatter (omerr/omlog) off stderr while a file is read.
 struct QuietOpenMesh {
   QuietOpenMesh() {
-    OpenMesh::omerr().disable();
-    OpenMesh::omlog().disable();
-    OpenMesh::omout().disable();
+    ::omerr().disable();
+    ::omlog().disable();
+    ::omout().disable();
   }
   ~QuietOpenMesh() {
-    OpenMesh::omerr().enable();
-    OpenMesh::omlog().enable();
-    OpenMesh::omout().enable();
+    ::omerr().enable();
+    ::omlog().enable();
+    ::omout().enable();
   }
 };
 
@@ -83,7 +86,9 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   mesh.request_face_colors();
   OpenMesh::IO::Options read_options = OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord |
                                        OpenMesh::IO::Options::FaceColor;
-  CheckingImporter importer(mesh);
+  std::string extension = path.extension().string();
+  for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  CheckingImporter importer(mesh, extension == ".obj");
   bool ok = false;
   {
     QuietOpenMesh quiet;

@@ -1,0 +1,452 @@
+// glTF 2.0 and GLB through tinygltf: the default scene flattened with its node transforms, triangle
+// primitives (strips and fans converted), baseColorFactor / baseColorTexture, and KHR_draco_mesh_compression
+// primitives decoded with Draco (Debian's tinygltf is built without TINYGLTF_ENABLE_DRACO, so the compressed
+// buffer view is handed to draco::Decoder here). Images are decoded by OpenImageIO, not tinygltf's stb_image.
+#include <draco/compression/decode.h>
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <map>
+
+#include <fstream>
+#include <iterator>
+
+#include <nlohmann/json.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat4x4.hpp>
+
+#include "tools/mesh_import/import_internal.h"
+#include "vxp/formats/error.h"
+
+namespace vxp::detail {
+namespace {
+
+// tinygltf's image callback: keep the encoded bytes; OpenImageIO decodes them when a material needs them.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->width = image->height = 0;
+  return true;
+}
+
+// Debian's tinygltf rejects a primitive whose indices accessor has no bufferView ("accessor[N] invalid
+// bufferView"), which is how every KHR_draco_mesh_compression primitive is written: its indices live in the
+// Draco stream. Drop those primitives' "indices" from the JSON before tinygltf parses it. Returns false (and
+// leaves `json_text` alone) when there is nothing to change or it is not JSON (tinygltf then reports that).
+bool drop_draco_indices(std::string& json_text) {
+  if (json_text.find("KHR_draco_mesh_compression") == std::string::npos) return false;
+  nlohmann::json doc = nlohmann::json::parse(json_text, nullptr, false);
+  if (doc.is_discarded() || !doc.contains("meshes") || !doc["meshes"].is_array()) return false;
+  bool changed = false;
+  for (auto& mesh : doc["meshes"]) {
+    if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+    for (auto& primitive : mesh["primitives"]) {
+      if (primitive.is_object() && primitive.contains("extensions") && primitive["extensions"].is_object() &&
+          primitive["extensions"].contains("KHR_draco_mesh_compression") && primitive.contains("indices")) {
+        primitive.erase("indices");
+        changed = true;
+      }
+    }
+  }
+  if (changed) json_text = doc.dump();
+  return changed;
+}
+
+// The same inside a GLB container (12-byte header, then length-prefixed chunks, the first one JSON).
+bool drop_draco_indices_glb(std::vector<unsigned char>& glb) {
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v;
+    std::memcpy(&v, glb.data() + at, 4);
+    return v;
+  };
+  if (glb.size() < 20 || std::memcmp(glb.data(), "glTF", 4) != 0) return false;
+  const std::uint32_t json_length = u32(12);
+  if (u32(16) != 0x4E4F534Au || 20 + static_cast<std::size_t>(json_length) > glb.size()) return false;
+  std::string json_text(reinterpret_cast<const char*>(glb.data() + 20), json_length);
+  if (!drop_draco_indices(json_text)) return false;
+  while (json_text.size() % 4) json_text.push_back(' ');
+  std::vector<unsigned char> out(glb.begin(), glb.begin() + 12);
+  auto put = [&](std::uint32_t v) {
+    const auto* b = reinterpret_cast<const unsigned char*>(&v);
+    out.insert(out.end(), b, b + 4);
+  };
+  put(static_cast<std::uint32_t>(json_text.size()));
+  put(0x4E4F534Au);
+  out.insert(out.end(), json_text.begin(), json_text.end());
+  out.insert(out.end(), glb.begin() + 20 + json_length, glb.end());
+  const std::uint32_t total = static_cast<std::uint32_t>(out.size());
+  std::memcpy(out.data() + 8, &total, 4);
+  glb = std::move(out);
+  return true;
+}
+
+struct GltfReader {
+  const std::filesystem::path& path;
+  const tinygltf::Model& model;
+  TriangleSoup soup;
+  std::map<int, int> material_of;  // glTF material -> soup material
+  std::map<int, int> texture_of;   // glTF image -> soup texture (-1: unreadable)
+
+  std::string where_primitive(int mesh, int primitive) const {
+    return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive);
+  }
+
+  // The bytes of one accessor element i, after checking that the whole accessor lies in its buffer.
+  struct AccessorView {
+    const unsigned char* data = nullptr;
+    std::size_t stride = 0;
+    std::size_t count = 0;
+    int component_type = 0;
+    int components = 0;
+    bool normalized = false;
+  };
+
+  AccessorView view_of(int index, const std::string& where) const {
+    if (index < 0 || static_cast<std::size_t>(index) >= model.accessors.size())
+      throw_bad_input(path, where, "accessor " + std::to_string(index) + " does not exist");
+    const auto& accessor = model.accessors[index];
+    const std::string here = where + ": accessor " + std::to_string(index);
+    if (accessor.sparse.isSparse) throw_bad_input(path, here, "sparse accessors are not supported");
+    if (accessor.bufferView < 0 || static_cast<std::size_t>(accessor.bufferView) >= model.bufferViews.size())
+      throw_bad_input(path, here, "has no valid bufferView");
+    const auto& view = model.bufferViews[accessor.bufferView];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
+      throw_bad_input(path, here, "buffer view refers to a missing buffer");
+    const auto& buffer = model.buffers[view.buffer];
+    const int component_size = tinygltf::GetComponentSizeInBytes(accessor.componentType);
+    const int components = tinygltf::GetNumComponentsInType(accessor.type);
+    if (component_size <= 0 || components <= 0) throw_bad_input(path, here, "unknown component or element type");
+    const std::size_t element = static_cast<std::size_t>(component_size) * components;
+    const std::size_t stride = view.byteStride ? view.byteStride : element;
+    const std::size_t need = accessor.count == 0 ? 0 : accessor.byteOffset + stride * (accessor.count - 1) + element;
+    if (view.byteOffset + view.byteLength > buffer.data.size() || need > view.byteLength)
+      throw_bad_input(path, here,
+                      "reaches past the end of its buffer (" + std::to_string(need) + " bytes needed in a view of " +
+                          std::to_string(view.byteLength) + ", buffer holds " + std::to_string(buffer.data.size()) + ")");
+    return {buffer.data.data() + view.byteOffset + accessor.byteOffset, stride, accessor.count,
+            accessor.componentType, components, accessor.normalized};
+  }
+
+  static double component(const AccessorView& v, std::size_t i, int c) {
+    const unsigned char* p = v.data + v.stride * i;
+    switch (v.component_type) {
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+        float f;
+        std::memcpy(&f, p + 4 * c, 4);
+        return f;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return v.normalized ? p[c] / 255.0 : p[c];
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        std::uint16_t s;
+        std::memcpy(&s, p + 2 * c, 2);
+        return v.normalized ? s / 65535.0 : s;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        std::uint32_t u;
+        std::memcpy(&u, p + 4 * c, 4);
+        return u;
+      }
+      case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        const auto b = static_cast<std::int8_t>(p[c]);
+        return v.normalized ? std::max(b / 127.0, -1.0) : b;
+      }
+      case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        std::int16_t s;
+        std::memcpy(&s, p + 2 * c, 2);
+        return v.normalized ? std::max(s / 32767.0, -1.0) : s;
+      }
+      default:
+        return 0;
+    }
+  }
+
+  int texture_for_image(int image_index, const std::string& where) {
+    auto found = texture_of.find(image_index);
+    if (found != texture_of.end()) return found->second;
+    int result = -1;
+    const std::string name = "glTF image " + std::to_string(image_index);
+    if (image_index < 0 || static_cast<std::size_t>(image_index) >= model.images.size()) {
+      soup.warnings.push_back(path.string() + ": " + where + ": " + name + " does not exist; using the factor alone");
+      ++soup.stats.missing_textures;
+    } else {
+      const auto& image = model.images[image_index];
+      std::string hint = "image.png";
+      if (image.mimeType == "image/jpeg") hint = "image.jpg";
+      else if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0) hint = image.uri;
+      try {
+        if (image.image.empty()) throw_bad_input(path, name, "could not be loaded (" + image.uri + ")");
+        soup.textures.push_back(decode_texture(image.image.data(), image.image.size(), hint,
+                                               path.string() + " (" + name + (image.uri.rfind("data:", 0) == 0 ? "" : " " + image.uri) + ")"));
+        result = static_cast<int>(soup.textures.size()) - 1;
+      } catch (const Error& e) {
+        ++soup.stats.missing_textures;
+        soup.warnings.push_back(std::string(e.what()) + "; using the material factor alone");
+      }
+    }
+    texture_of[image_index] = result;
+    return result;
+  }
+
+  static TextureWrap wrap_of(int mode) {
+    if (mode == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return TextureWrap::clamp_to_edge;
+    if (mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return TextureWrap::mirrored_repeat;
+    return TextureWrap::repeat;
+  }
+
+  int material_for(int index) {
+    auto found = material_of.find(index);
+    if (found != material_of.end()) return found->second;
+    Material material;
+    if (index >= 0 && static_cast<std::size_t>(index) < model.materials.size()) {
+      const auto& source = model.materials[index];
+      const std::string where = "material " + std::to_string(index);
+      material.name = source.name.empty() ? where : source.name;
+      const auto& pbr = source.pbrMetallicRoughness;
+      for (int c = 0; c < 3 && static_cast<std::size_t>(c) < pbr.baseColorFactor.size(); ++c)
+        material.base_color_factor[c] = static_cast<float>(pbr.baseColorFactor[c]);
+      const int tex = pbr.baseColorTexture.index;
+      if (tex >= 0) {
+        if (static_cast<std::size_t>(tex) >= model.textures.size()) {
+          soup.warnings.push_back(path.string() + ": " + where + ": texture " + std::to_string(tex) +
+                                  " does not exist; using the factor alone");
+          ++soup.stats.missing_textures;
+        } else if (pbr.baseColorTexture.texCoord != 0) {
+          soup.warnings.push_back(path.string() + ": " + where + ": base colour uses TEXCOORD_" +
+                                  std::to_string(pbr.baseColorTexture.texCoord) + ", only set 0 is read; texture ignored");
+        } else {
+          const auto& texture = model.textures[tex];
+          material.texture = texture_for_image(texture.source, where);
+          if (texture.sampler >= 0 && static_cast<std::size_t>(texture.sampler) < model.samplers.size()) {
+            material.wrap_s = wrap_of(model.samplers[texture.sampler].wrapS);
+            material.wrap_t = wrap_of(model.samplers[texture.sampler].wrapT);
+          }
+        }
+      }
+    } else {
+      material.name = "default";
+    }
+    soup.materials.push_back(material);
+    return material_of[index] = static_cast<int>(soup.materials.size()) - 1;
+  }
+
+  // Corner lists of one primitive in triangle order (strips and fans unrolled).
+  std::vector<std::uint32_t> triangle_corners(int mode, std::vector<std::uint32_t> indices) const {
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      indices.resize(indices.size() - indices.size() % 3);
+      return indices;
+    }
+    std::vector<std::uint32_t> out;
+    for (std::size_t i = 2; i < indices.size(); ++i) {
+      if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        // Keep the winding of every second triangle consistent.
+        if (i % 2 == 0) out.insert(out.end(), {indices[i - 2], indices[i - 1], indices[i]});
+        else out.insert(out.end(), {indices[i - 1], indices[i - 2], indices[i]});
+      } else {  // fan
+        out.insert(out.end(), {indices[0], indices[i - 1], indices[i]});
+      }
+    }
+    return out;
+  }
+
+  void add_triangles(const glm::dmat4& transform, const std::vector<glm::dvec3>& positions,
+                     const std::vector<std::array<float, 2>>& uvs, const std::vector<std::uint32_t>& corners,
+                     int material, const std::string& where) {
+    for (std::size_t c = 0; c < corners.size(); ++c)
+      if (corners[c] >= positions.size())
+        throw_bad_input(path, where,
+                        "index " + std::to_string(corners[c]) + " out of range (POSITION has " +
+                            std::to_string(positions.size()) + " vertices)");
+    // A mix of primitives with and without uvs: corners of those without get (0, 0).
+    const bool keep_uvs = !uvs.empty() || !soup.uvs.empty();
+    if (keep_uvs) soup.uvs.resize(soup.corners.size(), {0, 0});
+    for (const std::uint32_t c : corners) {
+      const glm::dvec3 p = glm::dvec3(transform * glm::dvec4(positions[c], 1.0));
+      soup.corners.push_back({p.x, p.y, p.z});
+      if (keep_uvs) soup.uvs.push_back(uvs.empty() ? std::array<float, 2>{0, 0} : uvs[c]);
+    }
+    for (std::size_t t = 0; t < corners.size() / 3; ++t) soup.material.push_back(material);
+  }
+
+  void read_draco_primitive(const tinygltf::Primitive& primitive, const tinygltf::Value& extension,
+                            const glm::dmat4& transform, int material, const std::string& where) {
+    const std::string here = where + ": KHR_draco_mesh_compression";
+    const int view_index = extension.Get("bufferView").IsInt() ? extension.Get("bufferView").Get<int>() : -1;
+    if (view_index < 0 || static_cast<std::size_t>(view_index) >= model.bufferViews.size())
+      throw_bad_input(path, here, "bufferView missing or out of range");
+    const auto& view = model.bufferViews[view_index];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size() ||
+        view.byteOffset + view.byteLength > model.buffers[view.buffer].data.size())
+      throw_bad_input(path, here, "buffer view " + std::to_string(view_index) + " reaches past its buffer");
+    draco::DecoderBuffer buffer;
+    buffer.Init(reinterpret_cast<const char*>(model.buffers[view.buffer].data.data() + view.byteOffset), view.byteLength);
+    draco::Decoder decoder;
+    auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+    if (!decoded.ok()) throw_bad_input(path, here, "Draco cannot decode it: " + decoded.status().error_msg_string());
+    const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
+    const tinygltf::Value& attributes = extension.Get("attributes");
+    auto attribute = [&](const char* name) -> const draco::PointAttribute* {
+      const tinygltf::Value& id = attributes.Get(name);
+      if (!id.IsInt()) return nullptr;
+      return mesh->GetAttributeByUniqueId(static_cast<std::uint32_t>(id.Get<int>()));
+    };
+    const draco::PointAttribute* position = attribute("POSITION");
+    if (!position || position->num_components() < 3) throw_bad_input(path, here, "no POSITION attribute");
+    const bool wants_uv = primitive.attributes.count("TEXCOORD_0") > 0;
+    const draco::PointAttribute* texcoord = wants_uv ? attribute("TEXCOORD_0") : nullptr;
+    std::vector<glm::dvec3> positions(mesh->num_points());
+    std::vector<std::array<float, 2>> uvs(texcoord ? mesh->num_points() : 0);
+    for (draco::PointIndex p(0); p < mesh->num_points(); ++p) {
+      float v[3];
+      position->ConvertValue<float>(position->mapped_index(p), 3, v);
+      positions[p.value()] = {v[0], v[1], v[2]};
+      if (texcoord) {
+        float t[2];
+        texcoord->ConvertValue<float>(texcoord->mapped_index(p), 2, t);
+        uvs[p.value()] = {t[0], t[1]};
+      }
+    }
+    std::vector<std::uint32_t> corners;
+    corners.reserve(mesh->num_faces() * 3);
+    for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) corners.push_back(mesh->face(f)[c].value());
+    add_triangles(transform, positions, uvs, corners, material, where);
+  }
+
+  void read_primitive(int mesh_index, int primitive_index, const glm::dmat4& transform) {
+    const auto& primitive = model.meshes[mesh_index].primitives[primitive_index];
+    const std::string where = where_primitive(mesh_index, primitive_index);
+    if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        primitive.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      ++soup.stats.non_triangle_primitives;
+      return;
+    }
+    const int material = material_for(primitive.material);
+    auto draco = primitive.extensions.find("KHR_draco_mesh_compression");
+    if (draco != primitive.extensions.end()) {
+      read_draco_primitive(primitive, draco->second, transform, material, where);
+      return;
+    }
+    auto position_attribute = primitive.attributes.find("POSITION");
+    if (position_attribute == primitive.attributes.end()) throw_bad_input(path, where, "no POSITION attribute");
+    const AccessorView pv = view_of(position_attribute->second, where + " POSITION");
+    if (pv.components != 3 || pv.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+      throw_bad_input(path, where, "POSITION is not a float VEC3");
+    std::vector<glm::dvec3> positions(pv.count);
+    for (std::size_t i = 0; i < pv.count; ++i) positions[i] = {component(pv, i, 0), component(pv, i, 1), component(pv, i, 2)};
+    std::vector<std::array<float, 2>> uvs;
+    auto uv_attribute = primitive.attributes.find("TEXCOORD_0");
+    if (uv_attribute != primitive.attributes.end()) {
+      const AccessorView tv = view_of(uv_attribute->second, where + " TEXCOORD_0");
+      if (tv.components != 2) throw_bad_input(path, where, "TEXCOORD_0 is not a VEC2");
+      if (tv.count != pv.count)
+        throw_bad_input(path, where, "TEXCOORD_0 has " + std::to_string(tv.count) + " elements, POSITION " + std::to_string(pv.count));
+      uvs.resize(tv.count);
+      for (std::size_t i = 0; i < tv.count; ++i)
+        uvs[i] = {static_cast<float>(component(tv, i, 0)), static_cast<float>(component(tv, i, 1))};
+    }
+    std::vector<std::uint32_t> indices;
+    if (primitive.indices >= 0) {
+      const AccessorView iv = view_of(primitive.indices, where + " indices");
+      if (iv.components != 1) throw_bad_input(path, where, "indices are not SCALAR");
+      indices.resize(iv.count);
+      for (std::size_t i = 0; i < iv.count; ++i) indices[i] = static_cast<std::uint32_t>(component(iv, i, 0));
+    } else {
+      indices.resize(pv.count);
+      for (std::size_t i = 0; i < pv.count; ++i) indices[i] = static_cast<std::uint32_t>(i);
+    }
+    add_triangles(transform, positions, uvs, triangle_corners(primitive.mode, std::move(indices)), material, where);
+  }
+
+  static glm::dmat4 local_transform(const tinygltf::Node& node) {
+    if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());  // column-major, as glTF stores it
+    glm::dmat4 t(1.0), r(1.0), s(1.0);
+    if (node.translation.size() == 3) t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1);
+    if (node.rotation.size() == 4)
+      r = glm::mat4_cast(glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
+    if (node.scale.size() == 3) s = glm::scale(glm::dmat4(1.0), glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    return t * r * s;
+  }
+
+  void visit(int node_index, const glm::dmat4& parent, std::vector<int>& stack) {
+    if (node_index < 0 || static_cast<std::size_t>(node_index) >= model.nodes.size())
+      throw_bad_input(path, "node " + std::to_string(node_index), "does not exist");
+    if (std::find(stack.begin(), stack.end(), node_index) != stack.end())
+      throw_bad_input(path, "node " + std::to_string(node_index), "is its own ancestor (a cycle in the node hierarchy)");
+    const auto& node = model.nodes[node_index];
+    const glm::dmat4 transform = parent * local_transform(node);
+    if (node.mesh >= 0) {
+      if (static_cast<std::size_t>(node.mesh) >= model.meshes.size())
+        throw_bad_input(path, "node " + std::to_string(node_index), "mesh " + std::to_string(node.mesh) + " does not exist");
+      for (std::size_t p = 0; p < model.meshes[node.mesh].primitives.size(); ++p)
+        read_primitive(node.mesh, static_cast<int>(p), transform);
+    }
+    stack.push_back(node_index);
+    for (const int child : node.children) visit(child, transform, stack);
+    stack.pop_back();
+  }
+
+  void read_scene() {
+    std::vector<int> roots;
+    if (!model.scenes.empty()) {
+      const int scene = model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) < model.scenes.size()
+                            ? model.defaultScene : 0;
+      roots = model.scenes[scene].nodes;
+    } else {  // no scene: every node that is nobody's child
+      std::vector<bool> is_child(model.nodes.size(), false);
+      for (const auto& node : model.nodes)
+        for (const int c : node.children)
+          if (c >= 0 && static_cast<std::size_t>(c) < is_child.size()) is_child[c] = true;
+      for (std::size_t n = 0; n < model.nodes.size(); ++n)
+        if (!is_child[n]) roots.push_back(static_cast<int>(n));
+    }
+    std::vector<int> stack;
+    for (const int root : roots) visit(root, glm::dmat4(1.0), stack);
+    if (soup.stats.non_triangle_primitives > 0)
+      soup.warnings.push_back(path.string() + ": " + std::to_string(soup.stats.non_triangle_primitives) +
+                              " point or line primitives skipped (only triangles are voxelized)");
+  }
+};
+
+}  // namespace
+
+TriangleSoup import_gltf(const std::filesystem::path& path, const ImportOptions&) {
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_encoded_image, nullptr);
+  tinygltf::Model model;
+  std::string error, warning;
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw_environment(path, "cannot open the file");
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string base_dir = path.parent_path().string();
+  bool ok = false;
+  if (extension == ".glb") {
+    drop_draco_indices_glb(bytes);
+    ok = loader.LoadBinaryFromMemory(&model, &error, &warning, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);
+  } else {
+    std::string text(bytes.begin(), bytes.end());
+    drop_draco_indices(text);
+    ok = loader.LoadASCIIFromString(&model, &error, &warning, text.data(), static_cast<unsigned int>(text.size()), base_dir);
+  }
+  if (!ok) {
+    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+    throw_bad_input(path, "", "tinygltf cannot load it: " + (error.empty() ? std::string("unknown error") : error));
+  }
+  GltfReader reader{path, model, {}, {}, {}};
+  if (!warning.empty()) {
+    while (!warning.empty() && warning.back() == '\n') warning.pop_back();
+    reader.soup.warnings.push_back(path.string() + ": tinygltf: " + warning);
+  }
+  reader.read_scene();
+  if (reader.soup.materials.empty()) reader.soup.materials.push_back(Material{"default", {1, 1, 1}, -1});
+  return std::move(reader.soup);
+}
+
+}  // namespace vxp::detail

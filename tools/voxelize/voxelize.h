@@ -1,0 +1,109 @@
+// The voxelize stage: conservative (26-separating) surface voxelization of a triangle soup at level L, with a
+// normal, uv, base colour and material id per voxel, into OpenVDB grids; and the .vdb file that carries them to
+// the next stage.
+//
+// A voxel is set if and only if some triangle meets its closed cell: the separating axis test (Akenine-Moeller)
+// evaluated in double precision in voxel coordinates; inputs whose coordinates are small dyadic numbers (a box on
+// cell boundaries) are decided exactly, others to within double rounding (about 1e-12 voxels).
+//
+// Per voxel attributes, from the parts of the triangles inside the closed cell (Sutherland-Hodgman clipping):
+// - normal: the area-weighted mean of the unit normals of those parts (the triangle's winding gives its side).
+//   Where the parts nearly cancel (|sum of area-weighted normals| < 1/4 of their total area: the two sides of a
+//   thin sheet, or a sharp fold, share the voxel), the normal of the largest part is used instead, so the voxel
+//   shows one side rather than a meaningless average. A cell touched only along an edge or at a point (zero
+//   area inside) takes the mean unit normal of the triangles touching it.
+// - uv: the texture coordinates at the centroid of the largest part (never averaged: that would mix uv charts
+//   across seams). glTF convention, v down.
+// - albedo: the area-weighted mean, in linear RGB, of (material factor x texture sampled bilinearly at the uv of
+//   each part's centroid).
+// - material: the material of the largest part.
+// Ties between parts are broken by triangle order, so the result is deterministic.
+//
+// An attribute that is the same on every voxel (uv of a mesh without texture coordinates; albedo of untextured
+// meshes whose materials share one colour; material of a one-material mesh) is stored as that grid's background
+// value, with no active voxels and grid metadata vxp_uniform = true: a reader's getValue(ijk) returns it at
+// every voxel. Dense OpenVDB leaves cost ~100 bytes per surface voxel per Vec3 grid, so this is what keeps the
+// Stanford Bunny at level 12 (57 M voxels) within 8 GiB.
+//
+// Triangles with a non-finite corner, and triangles of exactly zero area, are skipped and counted.
+//
+// Cost: the grid is cut into 64^3 tiles, triangles are binned into the tiles they meet, tiles are voxelized in
+// parallel (TBB) each by one thread in triangle order; the output does not depend on the thread count. Memory is
+// the OpenVDB grids plus ~30 MB of scratch per thread and ~16 bytes per (triangle, tile) pair.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <openvdb/openvdb.h>
+
+#include "tools/mesh_import/mesh_import.h"
+#include "vxp/formats/metadata.h"
+
+namespace vxp {
+
+class Progress;
+
+struct VoxelizeOptions {
+  std::uint32_t level = 8;  // 1 .. 16; 2^level voxels along the longest side of the padded bounding cube
+  // Use this grid instead of the padded bounding cube (tests; re-voxelizing onto another model's grid).
+  std::optional<GridTransform> grid;
+  Progress* progress = nullptr;  // advanced per tile; null: none
+};
+
+struct VoxelizeStats {
+  std::uint64_t triangles = 0;             // in the soup
+  std::uint64_t skipped_non_finite = 0;    // a corner with NaN or Inf
+  std::uint64_t skipped_degenerate = 0;    // zero area (collinear or repeated corners)
+  std::uint64_t voxels = 0;                // set voxels
+  std::uint64_t thin_sheet_voxels = 0;     // voxels that took the largest part's normal (see above)
+  std::uint64_t triangle_tile_pairs = 0;   // work items
+  std::uint64_t leaf_nodes = 0;            // 8^3 OpenVDB leaves holding the voxels (memory is ~ leaves x 20 KB)
+};
+
+// The voxel grids of one model, as written to and read from the .vdb file. Index space of every grid is voxel
+// coordinates at `grid.finest_level`; each grid's transform maps index (i, j, k) to the object-space centre of
+// voxel (i, j, k): origin + (ijk + 0.5) * voxel_size.
+struct VoxelGridSet {
+  GridTransform grid;
+  std::array<double, 3> bounds_min{}, bounds_max{};  // of the finite triangles, object coordinates
+  std::string source;                                // the mesh file, as given
+  nlohmann::json parameters = nlohmann::json::object();
+
+  // Read attributes with getValue() (or an accessor) at the surface grid's active voxels: a uniform attribute
+  // grid (see above) has no active voxels of its own.
+  openvdb::MaskGrid::Ptr surface;  // active voxels = the set voxels
+  openvdb::Vec3SGrid::Ptr normal;  // unit normal
+  openvdb::Vec3SGrid::Ptr uv;      // (u, v, 0)
+  openvdb::Vec3SGrid::Ptr albedo;  // linear RGB
+  openvdb::Int32Grid::Ptr material;  // index into the source's materials (glTF material order; OBJ: order of first use)
+};
+
+// The padded bounding cube at `level`: voxel size = longest side / (2^level - 2.5), centred on the bounds, so
+// that 1.25 voxels pad the longest axis on each side (at least one empty voxel, and the extremes of the mesh
+// mid-cell rather than on a cell boundary, which keeps the voxel set invariant under translation and scale;
+// level 1: half a voxel). Throws
+// vxp::Error(bad_input) naming `source` if the soup has no finite triangle or zero extent.
+GridTransform padded_bounding_grid(const TriangleSoup& soup, std::uint32_t level, const std::string& source);
+
+// Voxelizes `soup`. Throws vxp::Error(usage) for a level out of range, vxp::Error(bad_input) naming `source`
+// when no triangle is left to voxelize.
+VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, const std::string& source,
+                      VoxelizeStats* stats = nullptr);
+
+// Writes the grid set as an OpenVDB file (atomically: a temporary beside `path`, renamed when complete) with
+// file metadata vxp_level (int), vxp_origin (vec3d), vxp_voxel_size (double), vxp_bounds_min/max (vec3d),
+// vxp_source (string), vxp_parameters (JSON string), vxp_albedo_space = "linear", vxp_uv_convention.
+void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& grids);
+
+// Reads a file written by write_voxel_vdb. Throws vxp::Error(bad_input) naming the file and the grid or metadata
+// item that is missing or of the wrong type, or if the file is not an OpenVDB file.
+VoxelGridSet read_voxel_vdb(const std::filesystem::path& path);
+
+// Peak resident set size of this process so far, in bytes (getrusage).
+std::uint64_t peak_rss_bytes();
+
+}  // namespace vxp

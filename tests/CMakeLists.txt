@@ -15,11 +15,15 @@ endfunction()
 
 vxp_add_test(formats_tests LABEL formats
   SOURCES formats/codec_test.cpp formats/package_roundtrip_test.cpp formats/package_corruption_test.cpp
-          formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp)
+          formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp
+          formats/hostile_input_test.cpp
+  LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp LIBS vxp_runtime)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+vxp_add_test(svo_tests LABEL tools
+  SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp LIBS vxp_svo vxp_inspect)
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

@@ -12,6 +12,7 @@ target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMesh
 
 add_subdirectory(mesh_import)
 add_subdirectory(voxelize)
+add_subdirectory(svo)
 
 add_executable(vxp
   cli/main.cpp

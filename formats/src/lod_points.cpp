@@ -80,7 +80,8 @@ std::span<const PointRecord> point_records(std::span<const std::byte> raw, std::
   if (raw.size() % sizeof(PointRecord) != 0 || raw.size() / sizeof(PointRecord) != count)
     throw Error(ErrorKind::bad_input, where + ": " + std::to_string(raw.size()) + " bytes are not " +
                                           std::to_string(count) + " point records of 20 bytes");
-  // std::vector<std::byte> storage is suitably aligned for a struct of 16/32-bit fields.
+  if (reinterpret_cast<std::uintptr_t>(raw.data()) % alignof(PointRecord) != 0)
+    throw Error(ErrorKind::usage, where + ": point records must start at a 4-byte aligned address");
   return {reinterpret_cast<const PointRecord*>(raw.data()), static_cast<std::size_t>(count)};
 }
 

@@ -25,6 +25,8 @@ std::string page_name(const std::uint32_t page[3]) {
 LookupPagesBuilder::LookupPagesBuilder(std::uint32_t level, std::array<std::uint32_t, 3> page_size, pkg::Codec codec,
                                        int zstd_level)
     : level_(level), page_size_(page_size), codec_(codec), zstd_level_(zstd_level) {
+  if (level > pkg::kMaxLevel)
+    throw Error(ErrorKind::usage, "level " + std::to_string(level) + " is above " + std::to_string(pkg::kMaxLevel));
   for (auto s : page_size)
     if (s == 0 || !std::has_single_bit(s) || s > 256)
       throw Error(ErrorKind::usage, "page size " + std::to_string(s) + " is not a power of two in 1..256");
@@ -81,7 +83,7 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
   for (auto s : header_.page_size)
     if (s == 0 || !std::has_single_bit(s) || s > 256) fail("page size " + std::to_string(s) + " is not a power of two in 1..256");
   if (header_.cell_format != 1) fail("cell format " + std::to_string(header_.cell_format) + ", expected 1 (u32 point id)");
-  if (level > 20 || header_.grid_cells != (1u << level))
+  if (level > pkg::kMaxLevel || header_.grid_cells != (1u << level))
     fail("grid of " + std::to_string(header_.grid_cells) + " cells does not match level " + std::to_string(level));
   if ((raw.size() - sizeof header_) % sizeof(PageEntry) != 0 ||
       (raw.size() - sizeof header_) / sizeof(PageEntry) != header_.page_count || header_.page_count != dir->item_count)
@@ -104,9 +106,23 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
     keys_.push_back(page_key(e.page));
     if (i > 0 && keys_[i] <= keys_[i - 1]) fail(entry + "not in Morton order (or repeated)");
   }
+  if (pages_section_->item_count != entries_.size())
+    fail("lists " + std::to_string(entries_.size()) + " pages, lookup_pages[" + std::to_string(level) + "] holds " +
+         std::to_string(pages_section_->item_count));
+  // Pages may not share bytes.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
+  ranges.reserve(entries_.size());
+  for (const auto& e : entries_) ranges.emplace_back(e.offset, e.stored_size);
+  std::sort(ranges.begin(), ranges.end());
+  for (std::size_t i = 1; i < ranges.size(); ++i)
+    if (ranges[i - 1].first + ranges[i - 1].second > ranges[i].first) fail("two pages share bytes");
 }
 
 const PageEntry* LookupPages::find(std::array<std::uint32_t, 3> page) const {
+  // Outside the grid there is no page (and Morton codes keep only 21 bits per axis, so such a coordinate
+  // could alias a page inside it).
+  for (int a = 0; a < 3; ++a)
+    if (page[a] >= (header_.grid_cells + header_.page_size[a] - 1) / header_.page_size[a]) return nullptr;
   const std::uint64_t key = page_key(page.data());
   auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
   if (it == keys_.end() || *it != key) return nullptr;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vxp/formats/error.h"
+#include "vxp/formats/package_layout.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
 
@@ -51,8 +52,9 @@ const nlohmann::json& field(const nlohmann::json& json, const char* name, const 
 std::array<double, 3> vec3(const nlohmann::json& json, const char* name, const std::string& where,
                            const char* parent) {
   const auto& v = field(json, name, where, parent);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-    throw Error(ErrorKind::bad_input, where + ": metadata field '" + parent + name + "' is not 3 numbers");
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number() ||
+      !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || !std::isfinite(v[2].get<double>()))
+    throw Error(ErrorKind::bad_input, where + ": metadata field '" + std::string(parent) + name + "' is not 3 finite numbers");
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
 
@@ -68,15 +70,20 @@ Metadata metadata_from_json(const nlohmann::json& json, const std::string& where
   m.bounds_max = vec3(source, "bounds_max", where, "source.");
   const auto& grid = field(json, "grid", where, "");
   const auto& level = field(grid, "finest_level", where, "grid.");
-  if (!level.is_number_unsigned() || level.get<std::uint64_t>() > 20)
-    throw Error(ErrorKind::bad_input, where + ": metadata field 'grid.finest_level' is not a level in 0..20");
+  if (!level.is_number_unsigned() || level.get<std::uint64_t>() > pkg::kMaxLevel)
+    throw Error(ErrorKind::bad_input, where + ": metadata field 'grid.finest_level' is not a level in 0.." +
+                                          std::to_string(pkg::kMaxLevel));
   m.grid.finest_level = level.get<std::uint32_t>();
   m.grid.origin = vec3(grid, "origin", where, "grid.");
   const auto& size = field(grid, "voxel_size", where, "grid.");
   if (!size.is_number() || !(size.get<double>() > 0) || !std::isfinite(size.get<double>()))
     throw Error(ErrorKind::bad_input, where + ": metadata field 'grid.voxel_size' is not a positive number");
   m.grid.voxel_size = size.get<double>();
-  if (json.contains("stages")) m.stages = json.at("stages");
+  if (json.contains("stages")) {
+    if (!json.at("stages").is_object())
+      throw Error(ErrorKind::bad_input, where + ": metadata field 'stages' is not an object");
+    m.stages = json.at("stages");
+  }
   return m;
 }
 
@@ -84,8 +91,17 @@ Metadata read_metadata(const PackageReader& reader) {
   const SectionInfo* section = reader.find(pkg::SectionKind::metadata);
   if (!section) throw_bad_input(reader.path(), "metadata", "the package has no metadata section");
   auto bytes = reader.read(*section);
+  // Deep nesting is refused while parsing: copying or printing a document nested a million levels deep
+  // recurses once per level and overflows the stack.
+  bool too_deep = false;
+  const auto limit_depth = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    too_deep |= depth > kMaxMetadataDepth;
+    return !too_deep;
+  };
   auto json = nlohmann::json::parse(reinterpret_cast<const char*>(bytes.data()),
-                                    reinterpret_cast<const char*>(bytes.data()) + bytes.size(), nullptr, false);
+                                    reinterpret_cast<const char*>(bytes.data()) + bytes.size(), limit_depth, false);
+  if (too_deep)
+    throw_bad_input(reader.path(), "metadata", "JSON nested deeper than " + std::to_string(kMaxMetadataDepth) + " levels");
   if (json.is_discarded()) throw_bad_input(reader.path(), "metadata", "not valid JSON");
   return metadata_from_json(json, reader.where(*section));
 }

@@ -47,6 +47,12 @@ bool is_per_level(SectionKind kind) {
   return false;
 }
 
+bool codec_allowed(SectionKind kind, Codec codec) {
+  if (kind == SectionKind::metadata || kind == SectionKind::lookup_pages) return codec == Codec::none;
+  if (codec == Codec::draco) return kind == SectionKind::lod_points;
+  return codec == Codec::none || codec == Codec::zstd;
+}
+
 std::string_view codec_name(Codec codec) {
   auto index = static_cast<std::uint32_t>(codec);
   return index < std::size(kCodecs) ? kCodecs[index] : std::string_view{};

@@ -67,6 +67,10 @@ void PackageReader::parse_header_and_toc() {
                     std::to_string(header.toc_count) + " entries do not fit in the " + std::to_string(room) +
                         " bytes after its offset");
   const std::uint64_t toc_bytes = header.toc_count * header.toc_entry_size;
+  if (header.toc_offset + toc_bytes != bytes.size())
+    throw_bad_input(path, "table of contents", std::to_string(bytes.size() - header.toc_offset - toc_bytes) +
+                                                   " bytes follow it; the TOC ends the file");
+  if (header.reserved != 0) throw_bad_input(path, "header", "reserved field is not 0");
   if (checksum(bytes.subspan(header.toc_offset, toc_bytes)) != header.toc_checksum)
     throw_bad_input(path, "table of contents", "checksum mismatch (corrupted)");
 
@@ -85,14 +89,21 @@ void PackageReader::parse_header_and_toc() {
       throw_bad_input(path, where,
                       "bytes " + std::to_string(e.offset) + "+" + std::to_string(e.stored_size) +
                           " lie outside the section area (64.." + std::to_string(header.toc_offset) + ")");
+    if (e.reserved != 0) throw_bad_input(path, where, "reserved field is not 0");
     if (known) {
-      if (pkg::codec_name(static_cast<pkg::Codec>(e.codec)).empty())
-        throw_bad_input(path, where, "unknown codec " + std::to_string(e.codec));
-      const bool per_level = pkg::is_per_level(static_cast<pkg::SectionKind>(e.kind));
-      if (per_level && e.level > 30)
-        throw_bad_input(path, where, "level " + std::to_string(e.level) + " is outside 0..30");
+      const auto kind = static_cast<pkg::SectionKind>(e.kind);
+      const auto codec = static_cast<pkg::Codec>(e.codec);
+      if (pkg::codec_name(codec).empty()) throw_bad_input(path, where, "unknown codec " + std::to_string(e.codec));
+      if (!pkg::codec_allowed(kind, codec))
+        throw_bad_input(path, where, "codec " + std::string(pkg::codec_name(codec)) + " is not allowed for this kind");
+      const bool per_level = pkg::is_per_level(kind);
+      const std::uint32_t max_level = kind == pkg::SectionKind::textures ? pkg::kMaxTextures - 1 : pkg::kMaxLevel;
+      if (per_level && e.level > max_level)
+        throw_bad_input(path, where, "level " + std::to_string(e.level) + " is outside 0.." + std::to_string(max_level));
       if (!per_level && e.level != pkg::kNoLevel)
         throw_bad_input(path, where, "a section of the whole object carries level " + std::to_string(e.level));
+      if (codec == pkg::Codec::none && e.raw_size != e.stored_size)
+        throw_bad_input(path, where, "stored without a codec but raw and stored sizes differ");
     }
     sections_.push_back(SectionInfo{static_cast<pkg::SectionKind>(e.kind), e.level, e.offset, e.stored_size,
                                     e.raw_size, static_cast<pkg::Codec>(e.codec), e.flags, e.checksum, e.item_count,

@@ -35,10 +35,19 @@ PackageWriter::PackageWriter(std::filesystem::path target) : target_(std::move(t
   fd_ = ::mkostemp(pattern.data(), O_CLOEXEC);
   if (fd_ < 0) throw_io(target_, "cannot create a temporary file in its folder", errno);
   temp_ = pattern;
-  ::fchmod(fd_, 0644);
-  // The header is written last, once the TOC is known; reserve its bytes now.
-  const std::byte zeros[pkg::kHeaderSize] = {};
-  write_at_end(zeros);
+  try {
+    // mkostemp makes the file private (0600); a package gets the permissions any new file would.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    if (::fchmod(fd_, 0666 & ~mask) != 0) throw_io(target_, "cannot set the permissions of the temporary file", errno);
+    // The header is written last, once the TOC is known; reserve its bytes now.
+    const std::byte zeros[pkg::kHeaderSize] = {};
+    write_at_end(zeros);
+  } catch (...) {
+    ::close(fd_);
+    ::unlink(temp_.c_str());
+    throw;
+  }
 }
 
 PackageWriter::~PackageWriter() {
@@ -68,6 +77,8 @@ void PackageWriter::pad_to_alignment() {
 }
 
 void PackageWriter::check_unique(std::uint32_t kind, std::uint32_t level) const {
+  // Unknown optional kinds may repeat (a newer writer's business); they are carried through as they are.
+  if (!pkg::is_known_kind(kind)) return;
   for (const auto& e : toc_)
     if (e.kind == kind && e.level == level)
       throw Error(ErrorKind::usage, target_.string() + ": " + pkg::section_label(kind, level) + " added twice");
@@ -83,6 +94,15 @@ void PackageWriter::add(pkg::SectionKind kind, std::uint32_t level, std::span<co
 void PackageWriter::add_encoded(const SectionInfo& entry, std::span<const std::byte> stored) {
   const auto kind = static_cast<std::uint32_t>(entry.kind);
   check_unique(kind, entry.level);
+  // Refuse here what every reader would refuse: a package this writer makes always opens.
+  if (pkg::is_known_kind(kind)) {
+    const auto label = target_.string() + ": " + pkg::section_label(kind, entry.level);
+    if (!pkg::codec_allowed(entry.kind, entry.codec))
+      throw Error(ErrorKind::usage, label + ": codec " + std::string(pkg::codec_name(entry.codec)) + " is not allowed");
+    const std::uint32_t max_level = entry.kind == pkg::SectionKind::textures ? pkg::kMaxTextures - 1 : pkg::kMaxLevel;
+    if (pkg::is_per_level(entry.kind) ? entry.level > max_level : entry.level != pkg::kNoLevel)
+      throw Error(ErrorKind::usage, label + ": level out of range for this kind");
+  }
   pad_to_alignment();
   pkg::TocEntry e{kind,
                   entry.level,

@@ -26,7 +26,10 @@ ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& w
   if (raw.size() < kProxyHeaderSize)
     throw Error(ErrorKind::bad_input, where + ": " + std::to_string(raw.size()) + " bytes, shorter than its header");
   std::uint32_t counts[2];
+  std::uint64_t reserved = 0;
   std::memcpy(counts, raw.data(), sizeof counts);
+  std::memcpy(&reserved, raw.data() + 8, sizeof reserved);
+  if (reserved != 0) throw Error(ErrorKind::bad_input, where + ": reserved header field is not 0");
   const std::uint64_t expected = kProxyHeaderSize + std::uint64_t(counts[0]) * 12 + std::uint64_t(counts[1]) * 12;
   if (raw.size() != expected)
     throw Error(ErrorKind::bad_input, where + ": " + std::to_string(counts[0]) + " vertices and " +

@@ -23,7 +23,8 @@ void write_big_package(const std::filesystem::path& path, int sections, std::uin
   PackageWriter writer(path);
   std::vector<std::byte> raw(512 * 1024, std::byte{fill});
   for (int i = 0; i < sections; ++i)
-    writer.add(pkg::SectionKind::lod_points, static_cast<std::uint32_t>(i), raw, {.codec = pkg::Codec::none});
+    writer.add(i % 2 ? pkg::SectionKind::svo_nodes : pkg::SectionKind::lod_points, static_cast<std::uint32_t>(i / 2),
+               raw, {.codec = pkg::Codec::none});
   writer.commit();
 }
 

@@ -23,6 +23,7 @@ TEST(PackageRoundTrip, EverySectionKindAndCodecReadsBackExactly) {
       const auto kind = static_cast<pkg::SectionKind>(k);
       for (auto codec : {pkg::Codec::none, pkg::Codec::zstd}) {
         const std::uint32_t level = pkg::is_per_level(kind) ? (codec == pkg::Codec::none ? 3 : 4) : pkg::kNoLevel;
+        if (!pkg::codec_allowed(kind, codec)) continue;
         if (level == pkg::kNoLevel && codec == pkg::Codec::zstd && kind != pkg::SectionKind::materials) continue;
         if (level == pkg::kNoLevel && codec == pkg::Codec::none && kind == pkg::SectionKind::materials) continue;
         std::vector<std::byte> raw(1000 + 37 * n++, std::byte(k));
@@ -154,6 +155,13 @@ TEST(PackageRoundTrip, UnknownOptionalKindsAreSkippedAndCarriedThrough) {
   copy.copy_from(reader, [](const SectionInfo&) { return true; });
   copy.commit();
   EXPECT_EQ(PackageReader(dir / "b.vxp").sections().size(), 2u);
+}
+
+TEST(PackageRoundTrip, TheWriterRefusesWhatReadersWouldRefuse) {
+  PackageWriter writer(test::scratch_dir() / "refuse.vxp");
+  EXPECT_THROW(writer.add(pkg::SectionKind::lookup_pages, 3, bytes_of("a"), {.codec = pkg::Codec::zstd}), Error);
+  EXPECT_THROW(writer.add(pkg::SectionKind::lod_points, pkg::kMaxLevel + 1, bytes_of("a"), {}), Error);
+  EXPECT_THROW(writer.add(pkg::SectionKind::proxy_mesh, 2, bytes_of("a"), {}), Error);
 }
 
 TEST(PackageRoundTrip, AddingTheSameSectionTwiceIsAUsageError) {

@@ -5,6 +5,7 @@
 
 #include <cinttypes>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -114,7 +115,7 @@ std::string format_inspection(const json& summary) {
   for (const auto& s : summary["sections"]) {
     std::snprintf(line, sizeof line, "  %-22s %5s %12s %12s %6s %6.2fx %12" PRIu64 "\n",
                   s["kind"].get<std::string>().c_str(),
-                  s.contains("level") ? std::to_string(s["level"].get<int>()).c_str() : "-",
+                  s.contains("level") ? std::to_string(s["level"].get<std::uint32_t>()).c_str() : "-",
                   human_bytes(s["raw_bytes"].get<double>()).c_str(), human_bytes(s["stored_bytes"].get<double>()).c_str(),
                   s["codec"].get<std::string>().c_str(), s["ratio"].get<double>(), s["items"].get<std::uint64_t>());
     os << line;
@@ -122,7 +123,7 @@ std::string format_inspection(const json& summary) {
   if (!summary["levels"].empty()) {
     os << "\n  level       voxels    pages   bytes/voxel by section\n";
     for (const auto& l : summary["levels"]) {
-      std::snprintf(line, sizeof line, "  %5d %12" PRIu64 " %8" PRIu64 "  ", l["level"].get<int>(),
+      std::snprintf(line, sizeof line, "  %5u %12" PRIu64 " %8" PRIu64 "  ", l["level"].get<std::uint32_t>(),
                     l.value("voxels", std::uint64_t{0}), l.value("pages", std::uint64_t{0}));
       os << line;
       if (l.contains("bytes_per_voxel"))
@@ -136,23 +137,116 @@ std::string format_inspection(const json& summary) {
   return os.str();
 }
 
+namespace {
+
+std::vector<PointRecord> level_points(const PackageReader& reader, std::uint32_t level) {
+  const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
+  if (!section) return {};
+  const auto raw = reader.read(*section);
+  const auto records = point_records(raw, section->item_count, reader.where(*section));
+  return {records.begin(), records.end()};
+}
+
+// svo_nodes[l]: one mask per point of level l, each naming exactly the points of level l+1 in that cell.
+std::uint64_t verify_svo_nodes(const PackageReader& reader) {
+  std::uint64_t checks = 0;
+  for (std::uint32_t level : reader.levels(pkg::SectionKind::svo_nodes)) {
+    const SectionInfo& section = *reader.find(pkg::SectionKind::svo_nodes, level);
+    const std::string where = reader.where(section);
+    const auto masks = reader.read(section);
+    const auto parents = level_points(reader, level), children = level_points(reader, level + 1);
+    if (masks.size() != parents.size())
+      throw Error(ErrorKind::bad_input, where + ": " + std::to_string(masks.size()) + " nodes for " +
+                                            std::to_string(parents.size()) + " points of the level");
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < masks.size(); ++i) {
+      const auto mask = static_cast<std::uint8_t>(masks[i]);
+      if (mask == 0) throw Error(ErrorKind::bad_input, where + ": node " + std::to_string(i) + " has no child");
+      for (std::uint32_t c = 0; c < 8; ++c) {
+        if (!(mask >> c & 1)) continue;
+        if (next >= children.size())
+          throw Error(ErrorKind::bad_input, where + ": node " + std::to_string(i) + " names more children than level " +
+                                                std::to_string(level + 1) + " has points");
+        const auto& p = parents[i];
+        const auto& q = children[next++];
+        if (q.x != 2u * p.x + (c & 1) || q.y != 2u * p.y + (c >> 1 & 1) || q.z != 2u * p.z + (c >> 2))
+          throw Error(ErrorKind::bad_input, where + ": child " + std::to_string(c) + " of node " + std::to_string(i) +
+                                                " is not the next point of level " + std::to_string(level + 1));
+      }
+    }
+    if (next != children.size())
+      throw Error(ErrorKind::bad_input, where + ": the nodes name " + std::to_string(next) + " of the " +
+                                            std::to_string(children.size()) + " points of level " +
+                                            std::to_string(level + 1));
+    checks += masks.size();
+  }
+  return checks;
+}
+
+// coarse_occupancy[l]: one set of block bits per stored page, set exactly where the page has a point.
+std::uint64_t verify_coarse_occupancy(const PackageReader& reader, std::uint32_t level, const LookupPages& lookup) {
+  const SectionInfo* section = reader.find(pkg::SectionKind::coarse_occupancy, level);
+  if (!section) return 0;
+  const std::string where = reader.where(*section);
+  const auto raw = reader.read(*section);
+  std::uint32_t head[2] = {};
+  std::uint64_t count = 0;
+  if (raw.size() >= 16) {
+    std::memcpy(head, raw.data(), 8);
+    std::memcpy(&count, raw.data() + 8, 8);
+  }
+  const auto& size = lookup.header().page_size;
+  const std::uint32_t block = head[0];
+  if (raw.size() < 16 || block == 0 || (block & (block - 1)) != 0 || count != lookup.entries().size())
+    throw Error(ErrorKind::bad_input, where + ": header does not match the page directory");
+  std::uint32_t n[3];
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1u, size[a] / block);
+  const std::uint64_t words = (std::uint64_t(n[0]) * n[1] * n[2] + 63) / 64;
+  if (head[1] != words || raw.size() != 16 + count * words * 8)
+    throw Error(ErrorKind::bad_input, where + ": size does not match " + std::to_string(count) + " pages of " +
+                                          std::to_string(words) + " words");
+  for (std::size_t p = 0; p < count; ++p) {
+    const auto cells = lookup.read_page(lookup.entries()[p]);
+    std::vector<std::uint64_t> expected(words, 0);
+    for (std::uint32_t z = 0; z < size[2]; ++z)
+      for (std::uint32_t y = 0; y < size[1]; ++y)
+        for (std::uint32_t x = 0; x < size[0]; ++x)
+          if (cells[(std::size_t(z) * size[1] + y) * size[0] + x] != kEmptyCell) {
+            const std::uint64_t b = (std::uint64_t(z / block) * n[1] + y / block) * n[0] + x / block;
+            expected[b / 64] |= 1ull << (b % 64);
+          }
+    if (std::memcmp(expected.data(), raw.data() + 16 + p * words * 8, words * 8) != 0)
+      throw Error(ErrorKind::bad_input, where + ": block bits of page " + std::to_string(p) +
+                                            " do not match its cells");
+  }
+  return count;
+}
+
+}  // namespace
+
 std::uint64_t verify_package(const PackageReader& reader) {
   std::uint64_t checks = 0;
-  // Every section: checksum of the stored bytes, and decoding to the raw size.
+  // Every section: checksum of the stored bytes, and (where this reader can) decoding to the raw size.
   for (const auto& s : reader.sections()) {
-    reader.stored(s);
-    ++checks;
-    if (s.known && s.codec != pkg::Codec::draco) {
+    if (s.known && s.codec != pkg::Codec::draco)
       reader.read(s);
-      ++checks;
-    }
+    else
+      reader.stored(s);
+    ++checks;
   }
   const Metadata metadata = read_metadata(reader);
   ++checks;
   if (const auto* proxy = reader.find(pkg::SectionKind::proxy_mesh)) {
-    decode_proxy_mesh(reader.read(*proxy), reader.where(*proxy));
+    const ProxyMesh mesh = decode_proxy_mesh(reader.read(*proxy), reader.where(*proxy));
+    if (mesh.triangles.size() != proxy->item_count)
+      throw Error(ErrorKind::bad_input, reader.where(*proxy) + ": " + std::to_string(mesh.triangles.size()) +
+                                            " triangles, the TOC says " + std::to_string(proxy->item_count));
     ++checks;
   }
+  for (std::uint32_t level : reader.levels(pkg::SectionKind::page_directory))
+    if (!reader.find(pkg::SectionKind::lod_points, level))
+      throw_bad_input(reader.path(), "page_directory[" + std::to_string(level) + "]",
+                      "a lookup table without lod_points at its level");
 
   for (std::uint32_t level : reader.levels(pkg::SectionKind::lod_points)) {
     const SectionInfo& section = *reader.find(pkg::SectionKind::lod_points, level);
@@ -215,7 +309,9 @@ std::uint64_t verify_package(const PackageReader& reader) {
     if (mapped != points.size())
       throw Error(ErrorKind::bad_input, where + ": the lookup table maps " + std::to_string(mapped) + " of " +
                                             std::to_string(points.size()) + " points");
+    checks += verify_coarse_occupancy(reader, level, lookup);
   }
+  checks += verify_svo_nodes(reader);
   return checks;
 }
 
@@ -248,6 +344,9 @@ void extract_points(const PackageReader& reader, const Metadata& metadata, std::
                     const std::filesystem::path& output) {
   const auto* section = reader.find(pkg::SectionKind::lod_points, level);
   if (!section) throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
+  if (level > metadata.grid.finest_level)
+    throw_bad_input(reader.path(), section->label(),
+                    "level is finer than the grid's finest level " + std::to_string(metadata.grid.finest_level));
   if (output.extension() != ".ply") throw Error(ErrorKind::usage, output.string() + ": points are written as .ply");
   const auto raw = reader.read(*section);
   const auto records = point_records(raw, section->item_count, reader.where(*section));
@@ -255,7 +354,10 @@ void extract_points(const PackageReader& reader, const Metadata& metadata, std::
   mesh.request_vertex_normals();
   mesh.request_vertex_colors();
   const double scale = std::ldexp(1.0, static_cast<int>(metadata.grid.finest_level - level));
+  const std::uint32_t cells = 1u << level;
   for (const auto& r : records) {
+    if (r.x >= cells || r.y >= cells || r.z >= cells)
+      throw_bad_input(reader.path(), section->label(), "a point lies outside the level's grid");
     const Point p = decode_point(r);
     const auto o = metadata.grid.voxel_to_object({(p.cell.x + 0.5) * scale, (p.cell.y + 0.5) * scale, (p.cell.z + 0.5) * scale});
     auto v = mesh.add_vertex(ExportMesh::Point(float(o[0]), float(o[1]), float(o[2])));
@@ -286,7 +388,7 @@ void extract_section(const PackageReader& reader, const std::string& what, const
     const std::string level_text = what.substr(7);
     char* end = nullptr;
     const unsigned long level = std::strtoul(level_text.c_str(), &end, 10);
-    if (level_text.empty() || *end != 0 || level > 30)
+    if (level_text.empty() || *end != 0 || level > pkg::kMaxLevel)
       throw Error(ErrorKind::usage, "--extract points:LEVEL needs a level number, got '" + level_text + "'");
     extract_points(reader, metadata, static_cast<std::uint32_t>(level), output);
   } else {

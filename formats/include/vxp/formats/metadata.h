@@ -41,6 +41,9 @@ nlohmann::json to_json(const Metadata& metadata);
 // Throws vxp::Error (bad_input) naming `where` and the field that is missing or of the wrong type.
 Metadata metadata_from_json(const nlohmann::json& json, const std::string& where);
 
+// Metadata nested deeper than this is refused (stages write flat parameter objects).
+inline constexpr int kMaxMetadataDepth = 32;
+
 // Reads the metadata section (which every package has). Throws vxp::Error (bad_input) if it is absent,
 // corrupted, not JSON, or lacks a field.
 Metadata read_metadata(const PackageReader& reader);

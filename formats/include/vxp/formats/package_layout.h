@@ -40,6 +40,10 @@ enum class Codec : std::uint32_t { none = 0, zstd = 1, draco = 2 };
 
 // The level field of sections that belong to no level (metadata, proxy, materials).
 inline constexpr std::uint32_t kNoLevel = 0xFFFFFFFFu;
+// The finest level a package can hold: point records store cells in 16 bits per axis.
+inline constexpr std::uint32_t kMaxLevel = 16;
+// textures sections use the level field as the texture index.
+inline constexpr std::uint32_t kMaxTextures = 65536;
 
 // TOC entry flag: a reader that does not know this section's kind must refuse the package.
 inline constexpr std::uint32_t kSectionRequired = 1u << 0;
@@ -79,6 +83,9 @@ std::string_view section_kind_name(SectionKind kind);  // "metadata", "lod_point
 std::optional<SectionKind> section_kind_from_name(std::string_view name);
 bool is_known_kind(std::uint32_t kind);
 bool is_per_level(SectionKind kind);
+// metadata and lookup_pages are stored as they are (lookup pages are encoded one by one inside the
+// section); draco is for lod_points only; every other kind takes none or zstd.
+bool codec_allowed(SectionKind kind, Codec codec);
 std::string_view codec_name(Codec codec);  // "none", "zstd", "draco"; "" if unknown
 std::optional<Codec> codec_from_name(std::string_view name);
 

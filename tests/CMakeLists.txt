@@ -23,7 +23,9 @@ vxp_add_test(runtime_tests LABEL runtime
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
 vxp_add_test(svo_tests LABEL tools
-  SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp LIBS vxp_svo vxp_inspect)
+  SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp svo/package_stages_test.cpp
+          voxelize/analytic_meshes.cpp
+  LIBS vxp_package_stages vxp_inspect)
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")
@@ -37,3 +39,5 @@ add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
 set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)
 add_subdirectory(voxelize)
+if(VXP_BUILD_BENCHMARKS)
+endif()

@@ -18,8 +18,11 @@ add_executable(vxp
   cli/main.cpp
   cli/command_inspect.cpp
   cli/command_voxelize.cpp
+  cli/command_convert.cpp
+  cli/command_octree_stages.cpp
+  cli/stage_options.cpp
   cli/command_pending.cpp)
-target_link_libraries(vxp PRIVATE vxp_inspect vxp_voxelize vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
 install(TARGETS vxp)
 
 # OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour

@@ -111,3 +111,58 @@ TEST(Cli, PendingSubcommandsSaySoAndFail) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("not implemented yet"), std::string::npos) << run.err;
 }
+
+namespace {
+// A closed box mesh of 12 triangles, written as OBJ.
+std::filesystem::path write_box_obj(const std::filesystem::path& dir) {
+  const auto path = dir / "box.obj";
+  std::ofstream out(path);
+  out << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+         "f 1 3 2\nf 2 3 4\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\nf 3 7 4\nf 4 7 8\nf 1 5 3\nf 3 5 7\nf 2 4 6\nf 4 8 6\n";
+  return path;
+}
+}  // namespace
+
+TEST(Cli, ConvertWritesAPackageThatVerifiesAndReportsItsFigures) {
+  const auto dir = vxp::test::scratch_dir();
+  const auto mesh = write_box_obj(dir);
+  const CommandResult run = vxp_run("convert --json " + mesh.string() + " -o " + (dir / "box.vxp").string() + " --level 5");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto result = nlohmann::json::parse(run.out);
+  EXPECT_GT(result["voxels"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(result["bytes_per_finest_voxel"].get<double>(), 0.0);
+  std::vector<std::string> stages;
+  for (const auto& s : result["stages"]) stages.push_back(s["stage"]);
+  EXPECT_EQ(stages, (std::vector<std::string>{"import", "voxelize", "octree", "build-svo", "extract-lod-points",
+                                              "bake-lookup"}));
+  EXPECT_EQ(vxp_run("inspect --verify " + (dir / "box.vxp").string()).exit_code, 0);
+}
+
+TEST(Cli, TheStagesRunOneByOneMakeAPackageThatVerifies) {
+  const auto dir = vxp::test::scratch_dir();
+  const auto mesh = write_box_obj(dir);
+  const std::string vdb = (dir / "box.vdb").string(), package = (dir / "box.vxp").string();
+  ASSERT_EQ(vxp_run("voxelize " + mesh.string() + " -o " + vdb + " --level 5").exit_code, 0);
+  ASSERT_EQ(vxp_run("build-svo " + vdb + " -o " + package).exit_code, 0);
+  ASSERT_EQ(vxp_run("extract-lod-points " + vdb + " -o " + package + " --codec none").exit_code, 0);
+  const CommandResult bake = vxp_run("bake-lookup " + package + " --page-size 32x32x16");
+  ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  EXPECT_EQ(vxp_run("inspect --verify " + package).exit_code, 0);
+}
+
+TEST(Cli, StageErrorsHaveTheirExitCodes) {
+  const auto dir = vxp::test::scratch_dir();
+  const auto mesh = write_box_obj(dir);
+  // A page shape that is not one Morton run: usage.
+  EXPECT_EQ(vxp_run("convert " + mesh.string() + " -o " + (dir / "x.vxp").string() + " --level 4 --page-size 8x8x32")
+                .exit_code,
+            1);
+  EXPECT_EQ(vxp_run("convert " + mesh.string() + " -o " + (dir / "x.vxp").string() + " --level 4 --page-size big")
+                .exit_code,
+            1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.vxp"));
+  // A missing input: bad input naming it.
+  const CommandResult missing = vxp_run("build-svo " + (dir / "none.vdb").string() + " -o " + (dir / "x.vxp").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.vdb"), std::string::npos) << missing.err;
+}

@@ -17,20 +17,8 @@ CLI::App* add_pending_command(CLI::App& app, const char* name, const char* descr
   return sub;
 }
 
-void add_build_svo_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "build-svo", "Build the sparse voxel octree of a voxelized mesh", "issue 4");
-}
-void add_extract_lod_points_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "extract-lod-points", "Write the voxel point cloud of every level", "issue 4");
-}
-void add_bake_lookup_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "bake-lookup", "Bake the paged lookup table of every level", "issue 4");
-}
 void add_simplify_proxy_command(CLI::App& app, const GlobalOptions&) {
   add_pending_command(app, "simplify-proxy", "Build the simplified enclosing proxy mesh", "issue 4");
-}
-void add_convert_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "convert", "Run every offline stage: mesh to .vxp package", "issue 4");
 }
 void add_render_command(CLI::App& app, const GlobalOptions&) {
   add_pending_command(app, "render", "Render a package headless (EGL) to PNG/EXR", "issue 5");

@@ -3,6 +3,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
+#include <bit>
 #include <cinttypes>
 #include <cmath>
 #include <cstring>
@@ -154,6 +155,20 @@ std::uint64_t verify_svo_nodes(const PackageReader& reader) {
     const SectionInfo& section = *reader.find(pkg::SectionKind::svo_nodes, level);
     const std::string where = reader.where(section);
     const auto masks = reader.read(section);
+    if (!reader.find(pkg::SectionKind::lod_points, level) || !reader.find(pkg::SectionKind::lod_points, level + 1)) {
+      // Before extract-lod-points has run: the masks must at least agree with the next level's node count.
+      std::uint64_t children = 0;
+      for (std::size_t i = 0; i < masks.size(); ++i) {
+        if (masks[i] == std::byte{0})
+          throw Error(ErrorKind::bad_input, where + ": node " + std::to_string(i) + " has no child");
+        children += std::popcount(static_cast<unsigned>(masks[i]));
+      }
+      if (const SectionInfo* next = reader.find(pkg::SectionKind::svo_nodes, level + 1); next && next->item_count != children)
+        throw Error(ErrorKind::bad_input, where + ": the nodes name " + std::to_string(children) + " children, level " +
+                                              std::to_string(level + 1) + " has " + std::to_string(next->item_count));
+      checks += masks.size();
+      continue;
+    }
     const auto parents = level_points(reader, level), children = level_points(reader, level + 1);
     if (masks.size() != parents.size())
       throw Error(ErrorKind::bad_input, where + ": " + std::to_string(masks.size()) + " nodes for " +

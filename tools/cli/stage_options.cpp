@@ -1,0 +1,32 @@
+#include "stage_options.h"
+
+#include <cstdio>
+
+#include "vxp/formats/error.h"
+
+namespace vxp::cli {
+
+void add_page_size_options(CLI::App& sub, std::string& page_size, std::uint32_t& block_size) {
+  sub.add_option("--page-size", page_size,
+                 "Lookup page: P for P^3 cells, or PXxPYxPZ (32x32x16 is the GPU sparse texture page of 32-bit texels)")
+      ->capture_default_str();
+  sub.add_option("--block-size", block_size, "Coarse occupancy block edge in cells (power of two)")
+      ->capture_default_str();
+}
+
+LookupOptions lookup_options(const std::string& page_size, std::uint32_t block_size) {
+  LookupOptions options;
+  options.block_size = block_size;
+  unsigned x = 0, y = 0, z = 0;
+  char tail = 0;
+  if (std::sscanf(page_size.c_str(), "%ux%ux%u%c", &x, &y, &z, &tail) == 3) {
+    options.page_size = {x, y, z};
+  } else if (std::sscanf(page_size.c_str(), "%u%c", &x, &tail) == 1) {
+    options.page_size = {x, x, x};
+  } else {
+    throw Error(ErrorKind::usage, "--page-size takes N or AxBxC, not '" + page_size + "'");
+  }
+  return options;
+}
+
+}  // namespace vxp::cli

@@ -1,0 +1,47 @@
+// The package stages as library calls: each reads its input (the voxelize .vdb, or the package itself),
+// computes, and rewrites the package keeping every section it does not own (SPEC.md, "Writing").
+//
+//   build-svo           VDB -> svo_nodes[0..L-1]
+//   extract-lod-points  VDB -> lod_points[0..L]
+//   bake-lookup         lod_points -> page_directory, lookup_pages, coarse_occupancy of every level
+//
+// Each also writes the metadata section (grid, bounds, source) and records its version and parameters
+// under metadata "stages". Running a stage on a package made from another grid is bad input.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "package_sections.h"
+#include "sparse_voxel_octree.h"
+#include "tools/voxelize/voxelize.h"
+#include "vxp/formats/metadata.h"
+
+namespace vxp {
+
+// The set voxels of the grid set with their attributes (uniform attributes read as the grid's background).
+std::vector<FinestVoxel> finest_voxels(const VoxelGridSet& grids);
+// Metadata describing the grid set's source, bounds and grid, with the voxelize stage's record.
+Metadata package_metadata(const VoxelGridSet& grids);
+
+// The octree of the grid set (the common first step of build-svo and extract-lod-points).
+SparseVoxelOctree octree_of(const VoxelGridSet& grids);
+
+// Each returns what it wrote: {"stage", "sections": {label: stored bytes}, ...}.
+nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, const std::filesystem::path& package);
+nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
+                                      const std::filesystem::path& package);
+nlohmann::json run_bake_lookup(const std::filesystem::path& package, const LookupOptions& options);
+
+struct ConvertOptions {
+  pkg::Codec points_codec = pkg::Codec::zstd;
+  LookupOptions lookup;
+};
+// convert's package in one write: metadata, svo_nodes, lod_points and the lookup tables of every level.
+// Returns per stage {"stage", "seconds"}, in order.
+nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata metadata, const ConvertOptions& options,
+                                       const std::filesystem::path& package);
+
+}  // namespace vxp

@@ -41,3 +41,6 @@ set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES
 add_subdirectory(voxelize)
 if(VXP_BUILD_BENCHMARKS)
 endif()
+if(VXP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

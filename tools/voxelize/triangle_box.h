@@ -55,55 +55,61 @@ struct Polygon {
   int n = 0;
 };
 
-// Clips triangle (a, b, c) to the closed box [lo, lo + 1]^3 (coordinates relative to anything; the caller
-// passes them relative to the box corner so that the numbers stay small).
+// Clips triangle (a, b, c) to the closed unit box [0, 1]^3 (the caller passes coordinates relative to the
+// cell's minimum corner, so the numbers stay small). Planes the polygon lies wholly inside are skipped.
 inline Polygon clip_to_unit_box(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
-  Polygon poly;
-  poly.v[0] = a;
-  poly.v[1] = b;
-  poly.v[2] = c;
-  poly.n = 3;
-  Polygon next;
+  Polygon buffers[2];
+  buffers[0].v[0] = a;
+  buffers[0].v[1] = b;
+  buffers[0].v[2] = c;
+  buffers[0].n = 3;
+  int current = 0;
   for (int axis = 0; axis < 3; ++axis) {
     for (int side = 0; side < 2; ++side) {
+      const Polygon& poly = buffers[current];
       // Inside: x >= 0 (side 0) or x <= 1 (side 1), as a signed distance d >= 0.
-      auto distance = [&](const glm::dvec3& p) { return side == 0 ? p[axis] : 1.0 - p[axis]; };
+      double d[12];
       bool all_inside = true;
-      for (int i = 0; i < poly.n; ++i) all_inside &= distance(poly.v[i]) >= 0;
+      for (int i = 0; i < poly.n; ++i) {
+        d[i] = side == 0 ? poly.v[i][axis] : 1.0 - poly.v[i][axis];
+        all_inside &= d[i] >= 0;
+      }
       if (all_inside) continue;
+      Polygon& next = buffers[1 - current];
       next.n = 0;
       for (int i = 0; i < poly.n; ++i) {
-        const glm::dvec3& p = poly.v[i];
-        const glm::dvec3& q = poly.v[(i + 1) % poly.n];
-        const double dp = distance(p), dq = distance(q);
-        if (dp >= 0) next.v[next.n++] = p;
-        if ((dp >= 0) != (dq >= 0)) {
-          const double t = dp / (dp - dq);
-          glm::dvec3 x = p + t * (q - p);
+        const int j = i + 1 == poly.n ? 0 : i + 1;
+        if (d[i] >= 0) next.v[next.n++] = poly.v[i];
+        if ((d[i] >= 0) != (d[j] >= 0)) {
+          const double t = d[i] / (d[i] - d[j]);
+          glm::dvec3 x = poly.v[i] + t * (poly.v[j] - poly.v[i]);
           x[axis] = side == 0 ? 0.0 : 1.0;  // exactly on the plane
           next.v[next.n++] = x;
         }
       }
-      poly = next;
-      if (poly.n == 0) return poly;
+      current = 1 - current;
+      if (next.n == 0) return next;
     }
   }
-  return poly;
+  return buffers[current];
 }
 
-// Area and centroid of a planar convex polygon.
-inline void area_and_centroid(const Polygon& poly, double& area, glm::dvec3& centroid) {
+// Area and centroid of a planar convex polygon whose plane has unit normal `normal` (one square root).
+inline void area_and_centroid(const Polygon& poly, const glm::dvec3& normal, double& area, glm::dvec3& centroid) {
   area = 0;
   centroid = poly.n > 0 ? poly.v[0] : glm::dvec3(0.0);
   if (poly.n < 3) return;
   glm::dvec3 weighted(0.0);
+  double twice_area = 0;
   for (int i = 1; i + 1 < poly.n; ++i) {
-    const double a = 0.5 * glm::length(glm::cross(poly.v[i] - poly.v[0], poly.v[i + 1] - poly.v[0]));
-    area += a;
-    weighted += a * (poly.v[0] + poly.v[i] + poly.v[i + 1]) / 3.0;
+    // Signed doubled area of the fan triangle along the plane normal (all of one sign for a convex polygon).
+    const double w = std::abs(glm::dot(glm::cross(poly.v[i] - poly.v[0], poly.v[i + 1] - poly.v[0]), normal));
+    twice_area += w;
+    weighted += w * (poly.v[0] + poly.v[i] + poly.v[i + 1]);
   }
-  if (area > 0) {
-    centroid = weighted / area;
+  area = 0.5 * twice_area;
+  if (twice_area > 0) {
+    centroid = weighted / (3.0 * twice_area);
   } else {
     glm::dvec3 sum(0.0);
     for (int i = 0; i < poly.n; ++i) sum += poly.v[i];

@@ -290,7 +290,7 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
               const Polygon part = clip_to_unit_box(p.v[0] - corner, p.v[1] - corner, p.v[2] - corner);
               double area;
               glm::dvec3 centroid;
-              area_and_centroid(part, area, centroid);
+              area_and_centroid(part, n, area, centroid);
               if (part.n == 0) centroid = glm::clamp(p.v[0] - corner, 0.0, 1.0);  // touch decided by SAT alone
               centroid += corner;
               const glm::dvec3 d = centroid - p.v[0];

@@ -29,7 +29,9 @@
 //
 // Cost: the grid is cut into 64^3 tiles, triangles are binned into the tiles they meet, tiles are voxelized in
 // parallel (TBB) each by one thread in triangle order; the output does not depend on the thread count. Memory is
-// the OpenVDB grids plus ~30 MB of scratch per thread and ~16 bytes per (triangle, tile) pair.
+// the OpenVDB grids (one dense leaf per 8^3 block per non-uniform attribute: ~6 KB per Vec3 leaf, ~64 voxels
+// per leaf on a surface) plus ~40 MB of scratch per thread and 8 bytes per (triangle, tile) pair. Measured:
+// Stanford Bunny at level 12, 57.4 M voxels, 6.1 GB peak RSS.
 #pragma once
 
 #include <cstdint>

@@ -277,8 +277,10 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
               wmin = std::min(wmin, xw);
               wmax = std::max(wmax, xw);
             }
-            const int first = static_cast<int>(std::max<double>(lo[w], std::floor(wmin) - 1));
-            const int last = static_cast<int>(std::min<double>(hi[w], std::floor(wmax) + 1));
+            // Closed cell c meets [wmin, wmax] iff ceil(wmin) - 1 <= c <= floor(wmax); a margin of 1e-6 voxels
+            // covers the rounding of wmin/wmax (the separating axis test below decides exactly).
+            const int first = static_cast<int>(std::max<double>(lo[w], std::ceil(wmin - 1e-6) - 1));
+            const int last = static_cast<int>(std::min<double>(hi[w], std::floor(wmax + 1e-6)));
             for (int c = first; c <= last; ++c) {
               glm::ivec3 voxel;
               voxel[u] = a;

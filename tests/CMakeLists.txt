@@ -26,6 +26,8 @@ vxp_add_test(svo_tests LABEL tools
   SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp svo/package_stages_test.cpp
           voxelize/analytic_meshes.cpp
   LIBS vxp_package_stages vxp_inspect)
+vxp_add_test(proxy_tests LABEL tools
+  SOURCES proxy/enclosing_proxy_test.cpp voxelize/analytic_meshes.cpp LIBS vxp_proxy vxp_package_stages)
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")
@@ -40,5 +42,4 @@ add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
 set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)
 add_subdirectory(voxelize)
 if(VXP_BUILD_BENCHMARKS)
-  add_subdirectory(benchmarks)
 endif()

@@ -13,13 +13,14 @@ target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMesh
 add_subdirectory(mesh_import)
 add_subdirectory(voxelize)
 add_subdirectory(svo)
+add_subdirectory(proxy)
 
 add_executable(vxp
   cli/main.cpp
   cli/command_inspect.cpp
   cli/command_voxelize.cpp
   cli/command_convert.cpp
-  cli/command_octree_stages.cpp
+  cli/command_package_stages.cpp
   cli/stage_options.cpp
   cli/command_pending.cpp)
 target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)

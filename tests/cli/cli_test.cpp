@@ -134,7 +134,7 @@ TEST(Cli, ConvertWritesAPackageThatVerifiesAndReportsItsFigures) {
   std::vector<std::string> stages;
   for (const auto& s : result["stages"]) stages.push_back(s["stage"]);
   EXPECT_EQ(stages, (std::vector<std::string>{"import", "voxelize", "octree", "build-svo", "extract-lod-points",
-                                              "bake-lookup"}));
+                                              "bake-lookup", "simplify-proxy"}));
   EXPECT_EQ(vxp_run("inspect --verify " + (dir / "box.vxp").string()).exit_code, 0);
 }
 
@@ -147,6 +147,10 @@ TEST(Cli, TheStagesRunOneByOneMakeAPackageThatVerifies) {
   ASSERT_EQ(vxp_run("extract-lod-points " + vdb + " -o " + package + " --codec none").exit_code, 0);
   const CommandResult bake = vxp_run("bake-lookup " + package + " --page-size 32x32x16");
   ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  const CommandResult proxy = vxp_run("simplify-proxy " + package + " --proxy-level 4 --proxy-triangles 100");
+  ASSERT_EQ(proxy.exit_code, 0) << proxy.err;
+  ASSERT_EQ(vxp_run("inspect " + package + " --extract proxy -o " + (dir / "proxy.obj").string()).exit_code, 0);
+  EXPECT_TRUE(std::filesystem::file_size(dir / "proxy.obj") > 0);
   EXPECT_EQ(vxp_run("inspect --verify " + package).exit_code, 0);
 }
 

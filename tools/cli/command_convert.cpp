@@ -22,16 +22,18 @@ void add_convert_command(CLI::App& app, const GlobalOptions& global) {
     std::string input, output, texture, page_size = "16", codec = "zstd";
     std::uint32_t level = 0, block_size = 4;
     unsigned threads = 0;
+    ProxyOptions proxy;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
-      "convert", "Mesh to .vxp package: voxelize, build-svo, extract-lod-points, bake-lookup (simplify-proxy: issue 4)");
+      "convert", "Mesh to .vxp package: voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy");
   sub->add_option("input", o->input, "Mesh: .obj .ply .stl .off .gltf .glb")->required();
   sub->add_option("-o,--output", o->output, "The package to write (.vxp)")->required();
   sub->add_option("--level", o->level, "Finest level L: 2^L voxels along the longest side")->required()->check(CLI::Range(1, 16));
   sub->add_option("--texture", o->texture, "Base-colour texture for a mesh whose file names none");
   sub->add_option("--codec", o->codec, "Codec of the point sections")->check(CLI::IsMember({"none", "zstd"}));
   add_page_size_options(*sub, o->page_size, o->block_size);
+  add_proxy_options(*sub, o->proxy);
   sub->add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
 
   sub->callback([o, &global] {
@@ -41,6 +43,7 @@ void add_convert_command(CLI::App& app, const GlobalOptions& global) {
     ConvertOptions options;
     options.lookup = lookup_options(o->page_size, o->block_size);  // refuse a bad page size before the work
     options.points_codec = *pkg::codec_from_name(o->codec);
+    options.proxy = o->proxy;
     const auto start = std::chrono::steady_clock::now();
     auto since = [](std::chrono::steady_clock::time_point t) {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();

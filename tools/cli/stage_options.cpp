@@ -14,6 +14,17 @@ void add_page_size_options(CLI::App& sub, std::string& page_size, std::uint32_t&
       ->capture_default_str();
 }
 
+void add_proxy_options(CLI::App& sub, ProxyOptions& proxy) {
+  sub.add_option("--proxy-level", proxy.proxy_level, "Occupancy level the proxy is built from (at most 8)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
+  sub.add_option("--proxy-triangles", proxy.target_triangles, "Decimation target (0: no decimation)")
+      ->capture_default_str();
+  sub.add_option("--proxy-margin", proxy.margin, "Dilation in proxy-level cells before meshing")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4));
+}
+
 LookupOptions lookup_options(const std::string& page_size, std::uint32_t block_size) {
   LookupOptions options;
   options.block_size = block_size;

@@ -4,6 +4,7 @@
 //   build-svo           VDB -> svo_nodes[0..L-1]
 //   extract-lod-points  VDB -> lod_points[0..L]
 //   bake-lookup         lod_points -> page_directory, lookup_pages, coarse_occupancy of every level
+//   simplify-proxy      lod_points of the proxy level -> proxy_mesh
 //
 // Each also writes the metadata section (grid, bounds, source) and records its version and parameters
 // under metadata "stages". Running a stage on a package made from another grid is bad input.
@@ -16,6 +17,7 @@
 
 #include "package_sections.h"
 #include "sparse_voxel_octree.h"
+#include "tools/proxy/enclosing_proxy.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/metadata.h"
 
@@ -35,11 +37,16 @@ nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata met
                                       const std::filesystem::path& package);
 nlohmann::json run_bake_lookup(const std::filesystem::path& package, const LookupOptions& options);
 
+// simplify-proxy: lod_points of the proxy level -> proxy_mesh (tools/proxy/enclosing_proxy.h).
+nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options);
+
 struct ConvertOptions {
   pkg::Codec points_codec = pkg::Codec::zstd;
   LookupOptions lookup;
+  ProxyOptions proxy;
 };
-// convert's package in one write: metadata, svo_nodes, lod_points and the lookup tables of every level.
+// convert's package in one write: metadata, svo_nodes, lod_points, the lookup tables of every level and
+// the proxy.
 // Returns per stage {"stage", "seconds"}, in order.
 nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata metadata, const ConvertOptions& options,
                                        const std::filesystem::path& package);

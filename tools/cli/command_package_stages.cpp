@@ -1,4 +1,5 @@
-// vxp build-svo, extract-lod-points, bake-lookup: the octree stages, each rewriting only its sections.
+// vxp build-svo, extract-lod-points, bake-lookup, simplify-proxy: the package stages, each rewriting only
+// its own sections of the package.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -75,6 +76,21 @@ void add_bake_lookup_command(CLI::App& app, const GlobalOptions& global) {
   sub->callback([o, &global] {
     const auto start = std::chrono::steady_clock::now();
     report(global, run_bake_lookup(o->package, lookup_options(o->page_size, o->block_size)), start, o->package);
+  });
+}
+
+void add_simplify_proxy_command(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    std::string package;
+    ProxyOptions proxy;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("simplify-proxy", "Build the simplified proxy mesh that encloses every voxel");
+  sub->add_option("package", o->package, "The package (.vxp) with lod_points; updated in place")->required();
+  add_proxy_options(*sub, o->proxy);
+  sub->callback([o, &global] {
+    const auto start = std::chrono::steady_clock::now();
+    report(global, run_simplify_proxy(o->package, o->proxy), start, o->package);
   });
 }
 

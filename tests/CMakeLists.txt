@@ -42,4 +42,5 @@ add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
 set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)
 add_subdirectory(voxelize)
 if(VXP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
 endif()

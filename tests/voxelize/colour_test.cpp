@@ -4,6 +4,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "analytic_meshes.h"
 #include "gltf_fixture.h"
@@ -82,6 +83,36 @@ TEST(Colour, ACheckerTexturedBoxReproducesTheCheckerTimesTheFactorOnItsTopFace) 
   }
   EXPECT_GT(white, 100u);
   EXPECT_GT(black, 100u);
+  EXPECT_EQ(wrong, 0u);
+}
+
+TEST(Colour, AnObjMaterialLibraryTextureIsReadAndSampled) {
+  const auto dir = scratch_dir();
+  write_checker_png(dir / "checker.png");
+  std::ofstream(dir / "m.mtl") << "newmtl checker\nKd 1 1 1\nmap_Kd checker.png\n";
+  // One quad, the whole texture on it: u = x, v = 1 - y in OBJ (v up), so image row = y.
+  std::ofstream(dir / "quad.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                                     "vt 0 1\nvt 1 1\nvt 1 0\nvt 0 0\nusemtl checker\nf 1/1 2/2 3/3 4/4\n";
+  const TriangleSoup soup = import_mesh(dir / "quad.obj");
+  ASSERT_EQ(soup.textures.size(), 1u);
+  ASSERT_EQ(soup.stats.missing_textures, 0u);
+  VoxelizeOptions options;
+  options.level = 6;
+  const VoxelGridSet grids = voxelize(soup, options, "quad.obj");
+  const double s = grids.grid.voxel_size;
+  auto albedo = grids.albedo->getConstAccessor();
+  std::size_t checked = 0, wrong = 0;
+  for (auto it = grids.surface->cbeginValueOn(); it; ++it) {
+    const auto c = it.getCoord();
+    const double x = grids.grid.origin[0] + (c.x() + 0.5) * s, y = grids.grid.origin[1] + (c.y() + 0.5) * s;
+    const double fx = x * kSquares - std::floor(x * kSquares), fy = y * kSquares - std::floor(y * kSquares);
+    const double margin = 1.5 * s * kSquares;
+    if (x < 0 || x > 1 || y < 0 || y > 1 || fx < margin || fx > 1 - margin || fy < margin || fy > 1 - margin) continue;
+    const float expected = white_at(x, y) ? 1.0f : 0.0f;
+    if (std::abs(albedo.getValue(c).x() - expected) > 1e-3f) ++wrong;
+    ++checked;
+  }
+  EXPECT_GT(checked, 500u);
   EXPECT_EQ(wrong, 0u);
 }
 

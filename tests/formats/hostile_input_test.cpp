@@ -16,9 +16,7 @@
 
 using namespace vxp;
 
-namespace {
-std::vector<std::byte> bytes_of(std::string_view s) { auto b = std::as_bytes(std::span(s)); return {b.begin(), b.end()}; }
-}  // namespace
+using test::bytes_of;
 
 TEST(HostileInput, DeeplyNestedMetadataIsRefusedNotAStackOverflow) {
   const auto path = test::scratch_dir() / "deep.vxp";

@@ -9,9 +9,7 @@
 
 using namespace vxp;
 
-namespace {
-std::vector<std::byte> bytes_of(std::string_view s) { auto b = std::as_bytes(std::span(s)); return {b.begin(), b.end()}; }
-}  // namespace
+using test::bytes_of;
 
 TEST(PackageRoundTrip, EverySectionKindAndCodecReadsBackExactly) {
   const auto path = test::scratch_dir() / "all.vxp";

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "vxp/formats/lod_points.h"
@@ -28,6 +29,9 @@ struct SamplePackageOptions {
 // Writes a package (grid: a cube of side 8 with its minimum corner at (10, 20, 30)) with metadata, proxy (a cube), and for each level lod_points, page_directory and
 // lookup_pages built from sphere_points(). Returns the finest level's point count.
 std::uint64_t write_sphere_package(const std::filesystem::path& path, const SamplePackageOptions& options = {});
+
+// The bytes of a string (section payloads in tests).
+std::vector<std::byte> bytes_of(std::string_view text);
 
 std::vector<std::byte> read_file(const std::filesystem::path& path);
 void write_file(const std::filesystem::path& path, const std::vector<std::byte>& bytes);

@@ -5,7 +5,7 @@
 #include <glm/geometric.hpp>
 #include <set>
 
-#include "test_support.h"
+#include "sphere_voxels.h"
 #include "tools/inspect/inspect.h"
 #include "tools/svo/package_sections.h"
 #include "vxp/formats/error.h"
@@ -19,17 +19,7 @@ using namespace vxp;
 namespace {
 
 SparseVoxelOctree sphere_octree(std::uint32_t level) {
-  std::vector<FinestVoxel> voxels;
-  for (const auto& p : test::sphere_points(level)) {
-    FinestVoxel v;
-    v.cell = p.cell;
-    v.normal = p.normal;
-    v.uv = p.uv;
-    v.albedo = glm::vec3(p.srgba) / 255.0f;
-    v.material = p.material;
-    voxels.push_back(v);
-  }
-  return build_svo(voxels, level);
+  return build_svo(test::sphere_voxels(level), level);
 }
 
 std::filesystem::path write_octree_package(const std::filesystem::path& path, const SparseVoxelOctree& svo,

@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "test_support.h"
+#include "sphere_voxels.h"
 #include "tools/svo/sparse_voxel_octree.h"
 #include "vxp/formats/error.h"
 
@@ -14,22 +14,7 @@ using namespace vxp;
 
 namespace {
 
-std::vector<FinestVoxel> sphere_voxels(std::uint32_t level) {
-  std::vector<FinestVoxel> out;
-  for (const auto& p : test::sphere_points(level)) {
-    FinestVoxel v;
-    v.cell = p.cell;
-    v.normal = p.normal;
-    v.uv = p.uv;
-    v.albedo = glm::vec3(p.srgba) / 255.0f;
-    v.material = p.material;
-    out.push_back(v);
-  }
-  // Any input order must give the same octree.
-  std::mt19937 rng(5);
-  std::shuffle(out.begin(), out.end(), rng);
-  return out;
-}
+using test::sphere_voxels;
 
 using Cell = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>;
 

@@ -35,8 +35,10 @@ void run_vxp(benchmark::State& state, const std::string& path, std::uint32_t lev
     benchmark::DoNotOptimize(grids);
   }
   state.counters["voxels"] = static_cast<double>(voxels);
-  state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(soup.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["voxels/s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["triangles/s"] =
+      benchmark::Counter(static_cast<double>(soup.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void run_openvdb(benchmark::State& state, const std::string& path, std::uint32_t level) {
@@ -48,9 +50,11 @@ void run_openvdb(benchmark::State& state, const std::string& path, std::uint32_t
   std::vector<openvdb::Vec3I> triangles;
   points.reserve(soup.corners.size());
   for (std::size_t c = 0; c < soup.corners.size(); ++c)
-    points.emplace_back(static_cast<float>(soup.corners[c][0]), static_cast<float>(soup.corners[c][1]), static_cast<float>(soup.corners[c][2]));
+    points.emplace_back(static_cast<float>(soup.corners[c][0]), static_cast<float>(soup.corners[c][1]),
+                        static_cast<float>(soup.corners[c][2]));
   for (std::size_t t = 0; t < soup.triangle_count(); ++t)
-    triangles.emplace_back(static_cast<openvdb::Index32>(3 * t), static_cast<openvdb::Index32>(3 * t + 1), static_cast<openvdb::Index32>(3 * t + 2));
+    triangles.emplace_back(static_cast<openvdb::Index32>(3 * t), static_cast<openvdb::Index32>(3 * t + 1),
+                           static_cast<openvdb::Index32>(3 * t + 2));
   std::uint64_t voxels = 0;
   for (auto _ : state) {
     auto sdf = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*transform, points, triangles, {}, 1.0f);
@@ -58,16 +62,24 @@ void run_openvdb(benchmark::State& state, const std::string& path, std::uint32_t
     benchmark::DoNotOptimize(sdf);
   }
   state.counters["voxels"] = static_cast<double>(voxels);
-  state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(soup.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["voxels/s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["triangles/s"] =
+      benchmark::Counter(static_cast<double>(soup.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void register_model(const std::string& name, const std::string& path, std::initializer_list<std::uint32_t> levels) {
   if (path.empty() || !std::filesystem::exists(path)) return;
   for (const std::uint32_t level : levels) {
     const std::string suffix = name + "/level" + std::to_string(level);
-    benchmark::RegisterBenchmark(("vxp_voxelize/" + suffix).c_str(), run_vxp, path, level)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-    benchmark::RegisterBenchmark(("openvdb_meshToUDF/" + suffix).c_str(), run_openvdb, path, level)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+    benchmark::RegisterBenchmark(("vxp_voxelize/" + suffix).c_str(), run_vxp, path, level)
+        ->Unit(benchmark::kSecond)
+        ->Iterations(1)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("openvdb_meshToUDF/" + suffix).c_str(), run_openvdb, path, level)
+        ->Unit(benchmark::kSecond)
+        ->Iterations(1)
+        ->UseRealTime();
   }
 }
 

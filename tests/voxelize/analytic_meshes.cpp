@@ -25,12 +25,13 @@ TriangleSoup empty_soup() {
 
 TriangleSoup icosphere(const glm::dvec3& centre, double radius, int subdivisions) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<glm::dvec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                               {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<glm::dvec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                               {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p = glm::normalize(p);
-  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                                       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                                       {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<int, int>, int> midpoint;
     auto mid = [&](int a, int b) {
@@ -51,14 +52,16 @@ TriangleSoup icosphere(const glm::dvec3& centre, double radius, int subdivisions
     f = std::move(next);
   }
   TriangleSoup soup = empty_soup();
-  for (const auto& tri : f) add_triangle(soup, centre + radius * v[tri[0]], centre + radius * v[tri[1]], centre + radius * v[tri[2]]);
+  for (const auto& tri : f)
+    add_triangle(soup, centre + radius * v[tri[0]], centre + radius * v[tri[1]], centre + radius * v[tri[2]]);
   return soup;
 }
 
 TriangleSoup torus(double major, double minor, int major_segments, int minor_segments) {
   auto point = [&](int i, int j) {
     const double u = 2 * M_PI * i / major_segments, w = 2 * M_PI * j / minor_segments;
-    return glm::dvec3((major + minor * std::cos(w)) * std::cos(u), (major + minor * std::cos(w)) * std::sin(u), minor * std::sin(w));
+    return glm::dvec3((major + minor * std::cos(w)) * std::cos(u), (major + minor * std::cos(w)) * std::sin(u),
+                      minor * std::sin(w));
   };
   TriangleSoup soup = empty_soup();
   for (int i = 0; i < major_segments; ++i)
@@ -71,7 +74,9 @@ TriangleSoup torus(double major, double minor, int major_segments, int minor_seg
 }
 
 TriangleSoup box(const glm::dvec3& lo, const glm::dvec3& hi, const glm::dmat3& rotation) {
-  auto corner = [&](int i) { return rotation * glm::dvec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z); };
+  auto corner = [&](int i) {
+    return rotation * glm::dvec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+  };
   // Quads as corner indices, outward counter-clockwise.
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   TriangleSoup soup = empty_soup();

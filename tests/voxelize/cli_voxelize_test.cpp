@@ -35,7 +35,8 @@ const char* kTetrahedronOff = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n
 TEST(VoxelizeCli, JsonReportsTrianglesVoxelsTimeAndPeakMemory) {
   const auto dir = scratch_dir();
   std::ofstream(dir / "t.off") << kTetrahedronOff;
-  const CommandResult run = run_vxp("voxelize " + (dir / "t.off").string() + " -o " + (dir / "t.vdb").string() + " --level 5 --json");
+  const CommandResult run =
+      run_vxp("voxelize " + (dir / "t.off").string() + " -o " + (dir / "t.vdb").string() + " --level 5 --json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const auto json = nlohmann::json::parse(run.out);
   EXPECT_EQ(json["triangles"], 4);
@@ -48,7 +49,8 @@ TEST(VoxelizeCli, JsonReportsTrianglesVoxelsTimeAndPeakMemory) {
 TEST(VoxelizeCli, BadInputExitsWith2AndNamesTheFile) {
   const auto dir = scratch_dir();
   std::ofstream(dir / "bad.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
-  const CommandResult run = run_vxp("voxelize " + (dir / "bad.off").string() + " -o " + (dir / "bad.vdb").string() + " --level 5");
+  const CommandResult run =
+      run_vxp("voxelize " + (dir / "bad.off").string() + " -o " + (dir / "bad.vdb").string() + " --level 5");
   EXPECT_EQ(run.exit_code, 2) << run.out;
   EXPECT_NE(run.out.find("bad.off: face 0: vertex index 7 out of range"), std::string::npos) << run.out;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.vdb"));
@@ -57,14 +59,16 @@ TEST(VoxelizeCli, BadInputExitsWith2AndNamesTheFile) {
 TEST(VoxelizeCli, ALevelOutOfRangeIsAUsageError) {
   const auto dir = scratch_dir();
   std::ofstream(dir / "t.off") << kTetrahedronOff;
-  EXPECT_EQ(run_vxp("voxelize " + (dir / "t.off").string() + " -o " + (dir / "t.vdb").string() + " --level 0").exit_code, 1);
+  EXPECT_EQ(
+      run_vxp("voxelize " + (dir / "t.off").string() + " -o " + (dir / "t.vdb").string() + " --level 0").exit_code, 1);
 }
 
 TEST(VoxelizeCli, TheStanfordBunnySurfaceIsCoveredEverywhere) {
   const auto bunny = kModels / "stanford-bunny/bunny.obj";
   if (!std::filesystem::exists(bunny)) GTEST_SKIP() << bunny << " is absent";
   const auto out = scratch_dir() / "bunny.vdb";
-  const CommandResult run = run_vxp("voxelize " + bunny.string() + " -o " + out.string() + " --level 8 --threads 2 --json");
+  const CommandResult run =
+      run_vxp("voxelize " + bunny.string() + " -o " + out.string() + " --level 8 --threads 2 --json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const VoxelGridSet grids = read_voxel_vdb(out);
   const TriangleSoup soup = import_mesh(bunny);
@@ -81,7 +85,8 @@ TEST(VoxelizeCli, SpotWithTextureOnTheCommandLineGetsTexturedColours) {
   const auto texture = kModels / "spot/spot_texture.png";
   if (!std::filesystem::exists(spot) || !std::filesystem::exists(texture)) GTEST_SKIP() << spot << " is absent";
   const auto out = scratch_dir() / "spot.vdb";
-  const CommandResult run = run_vxp("voxelize " + spot.string() + " -o " + out.string() + " --level 7 --texture " + texture.string());
+  const CommandResult run =
+      run_vxp("voxelize " + spot.string() + " -o " + out.string() + " --level 7 --texture " + texture.string());
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const VoxelGridSet grids = read_voxel_vdb(out);
   // The texture has dark patches on a light coat: colours must vary widely across the voxels.

@@ -15,7 +15,9 @@ namespace {
 
 constexpr int kTexels = 64, kSquares = 8;  // 8x8 squares of 8x8 texels
 
-bool white_at(double u, double v) { return (static_cast<int>(std::floor(u * kSquares)) + static_cast<int>(std::floor(v * kSquares))) % 2 == 0; }
+bool white_at(double u, double v) {
+  return (static_cast<int>(std::floor(u * kSquares)) + static_cast<int>(std::floor(v * kSquares))) % 2 == 0;
+}
 
 void write_checker_png(const std::filesystem::path& path) {
   std::vector<unsigned char> pixels(kTexels * kTexels * 3);
@@ -45,8 +47,10 @@ std::filesystem::path write_checker_box(const std::filesystem::path& dir) {
   }
   const int position = gltf.add_floats(positions, 3, "VEC3");
   const int uv = gltf.add_floats(uvs, 2, "VEC2");
-  gltf.doc["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", position}, {"TEXCOORD_0", uv}}}, {"material", 0}}}}}};
-  gltf.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.5, 0.25, 1.0}}, {"baseColorTexture", {{"index", 0}}}}}}};
+  gltf.doc["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", position}, {"TEXCOORD_0", uv}}}, {"material", 0}}}}}};
+  gltf.doc["materials"] = {
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.5, 0.25, 1.0}}, {"baseColorTexture", {{"index", 0}}}}}}};
   gltf.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
   gltf.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
   gltf.doc["images"] = {{{"uri", "checker.png"}}};

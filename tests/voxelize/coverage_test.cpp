@@ -45,8 +45,9 @@ std::vector<CoverageCase> all_cases() {
   return cases;
 }
 
-INSTANTIATE_TEST_SUITE_P(AnalyticMeshes, Coverage, ::testing::ValuesIn(all_cases()),
-                         [](const auto& info) { return info.param.mesh + "_level" + std::to_string(info.param.level); });
+INSTANTIATE_TEST_SUITE_P(AnalyticMeshes, Coverage, ::testing::ValuesIn(all_cases()), [](const auto& info) {
+  return info.param.mesh + "_level" + std::to_string(info.param.level);
+});
 
 }  // namespace
 }  // namespace vxp::test

@@ -30,7 +30,8 @@ void expect_every_voxel_near_the_mesh(const TriangleSoup& soup, std::uint32_t le
       const auto& d = soup.corners[3 * t + 2];
       openvdb::Vec3d uvw;
       const openvdb::Vec3d q = openvdb::math::closestPointOnTriangleToPoint(
-          openvdb::Vec3d(a[0], a[1], a[2]), openvdb::Vec3d(b[0], b[1], b[2]), openvdb::Vec3d(d[0], d[1], d[2]), centre, uvw);
+          openvdb::Vec3d(a[0], a[1], a[2]), openvdb::Vec3d(b[0], b[1], b[2]), openvdb::Vec3d(d[0], d[1], d[2]), centre,
+          uvw);
       best = std::min(best, (q - centre).length());
     }
     if (best > limit) ++far;
@@ -43,7 +44,9 @@ TEST(Tightness, EverySphereVoxelIsWithinHalfACellDiagonalOfTheMesh) {
   expect_every_voxel_near_the_mesh(icosphere({0, 0, 0}, 1.0, 2), 6);
 }
 
-TEST(Tightness, EveryTorusVoxelIsWithinHalfACellDiagonalOfTheMesh) { expect_every_voxel_near_the_mesh(torus(1.0, 0.3, 24, 12), 6); }
+TEST(Tightness, EveryTorusVoxelIsWithinHalfACellDiagonalOfTheMesh) {
+  expect_every_voxel_near_the_mesh(torus(1.0, 0.3, 24, 12), 6);
+}
 
 TEST(Tightness, EveryThinPlateVoxelIsWithinHalfACellDiagonalOfTheMesh) {
   expect_every_voxel_near_the_mesh(box({-1, -0.7, -0.0005}, {1, 0.7, 0.0005}, rotation_xyz(0.4, -0.25, 0.15)), 6);
@@ -80,7 +83,8 @@ TEST(Tightness, SphereVoxelCountIsWithinTwoPercentOfTheAnalyticSphere) {
     const VoxelGridSet grids = voxelize(soup, options, "sphere");
     const double expected = static_cast<double>(analytic_sphere_cells(grids.grid, centre, 1.0));
     const double actual = static_cast<double>(grids.surface->activeVoxelCount());
-    EXPECT_NEAR(actual / expected, 1.0, 0.02) << "level " << level << ": " << actual << " voxels, analytic " << expected;
+    EXPECT_NEAR(actual / expected, 1.0, 0.02)
+        << "level " << level << ": " << actual << " voxels, analytic " << expected;
   }
 }
 

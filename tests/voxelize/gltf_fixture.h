@@ -14,8 +14,10 @@ namespace vxp::test {
 
 struct GltfBuilder {
   std::vector<unsigned char> bin;
-  nlohmann::json doc = {{"asset", {{"version", "2.0"}}}, {"buffers", nlohmann::json::array()},
-                        {"bufferViews", nlohmann::json::array()}, {"accessors", nlohmann::json::array()}};
+  nlohmann::json doc = {{"asset", {{"version", "2.0"}}},
+                        {"buffers", nlohmann::json::array()},
+                        {"bufferViews", nlohmann::json::array()},
+                        {"accessors", nlohmann::json::array()}};
 
   // Appends data as a buffer view + accessor; returns the accessor index.
   int add_floats(const std::vector<float>& values, int components, const char* type) {
@@ -23,8 +25,10 @@ struct GltfBuilder {
     bin.resize(offset + values.size() * 4);
     std::memcpy(bin.data() + offset, values.data(), values.size() * 4);
     doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", values.size() * 4}});
-    nlohmann::json accessor = {{"bufferView", doc["bufferViews"].size() - 1}, {"componentType", 5126},
-                               {"count", values.size() / components}, {"type", type}};
+    nlohmann::json accessor = {{"bufferView", doc["bufferViews"].size() - 1},
+                               {"componentType", 5126},
+                               {"count", values.size() / components},
+                               {"type", type}};
     if (components == 3) {  // POSITION needs min and max
       std::vector<float> lo(3, 1e30f), hi(3, -1e30f);
       for (std::size_t i = 0; i < values.size(); ++i) {
@@ -42,13 +46,16 @@ struct GltfBuilder {
     bin.resize(offset + indices.size() * 4);
     std::memcpy(bin.data() + offset, indices.data(), indices.size() * 4);
     doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", indices.size() * 4}});
-    doc["accessors"].push_back({{"bufferView", doc["bufferViews"].size() - 1}, {"componentType", 5125},
-                                {"count", indices.size()}, {"type", "SCALAR"}});
+    doc["accessors"].push_back({{"bufferView", doc["bufferViews"].size() - 1},
+                                {"componentType", 5125},
+                                {"count", indices.size()},
+                                {"type", "SCALAR"}});
     return static_cast<int>(doc["accessors"].size()) - 1;
   }
   std::filesystem::path write(const std::filesystem::path& gltf) {
     const auto bin_path = gltf.parent_path() / (gltf.stem().string() + ".bin");
-    std::ofstream(bin_path, std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
+    std::ofstream(bin_path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bin.data()), static_cast<std::streamsize>(bin.size()));
     doc["buffers"] = nlohmann::json::array({{{"uri", bin_path.filename().string()}, {"byteLength", bin.size()}}});
     std::ofstream(gltf) << doc.dump(1);
     return gltf;

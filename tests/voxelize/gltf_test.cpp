@@ -20,8 +20,10 @@ const std::filesystem::path kAssimp = VXP_ASSIMP_GLTF2;
 std::filesystem::path write_instanced(const std::filesystem::path& dir, int mode = 4) {
   GltfBuilder gltf;
   const int position = gltf.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}, 3, "VEC3");
-  const int indices = gltf.add_indices(mode == 4 ? std::vector<std::uint32_t>{0, 1, 2} : std::vector<std::uint32_t>{0, 1, 2, 3});
-  gltf.doc["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", position}}}, {"indices", indices}, {"mode", mode}}}}}};
+  const int indices =
+      gltf.add_indices(mode == 4 ? std::vector<std::uint32_t>{0, 1, 2} : std::vector<std::uint32_t>{0, 1, 2, 3});
+  gltf.doc["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", position}}}, {"indices", indices}, {"mode", mode}}}}}};
   // Node 2: matrix = translate (0, 0, 5) (column-major); its child node 3: rotate 90 degrees about z, scale 2.
   const double h = std::sqrt(0.5);
   gltf.doc["nodes"] = {{{"children", {1, 2}}},
@@ -61,9 +63,10 @@ TEST(Gltf, PointAndLinePrimitivesAreSkippedWithACountedWarning) {
   // Add a points primitive to the mesh.
   GltfBuilder gltf;
   const int position = gltf.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, 3, "VEC3");
-  gltf.doc["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", position}}}, {"mode", 4}},
-                                         {{"attributes", {{"POSITION", position}}}, {"mode", 0}},
-                                         {{"attributes", {{"POSITION", position}}}, {"mode", 1}}}}}};
+  gltf.doc["meshes"] = {{{"primitives",
+                          {{{"attributes", {{"POSITION", position}}}, {"mode", 4}},
+                           {{"attributes", {{"POSITION", position}}}, {"mode", 0}},
+                           {{"attributes", {{"POSITION", position}}}, {"mode", 1}}}}}};
   gltf.doc["nodes"] = {{{"mesh", 0}}};
   gltf.doc["scenes"] = {{{"nodes", {0}}}};
   const TriangleSoup soup = import_mesh(gltf.write(dir / "mixed.gltf"));
@@ -114,7 +117,8 @@ TEST(Gltf, BoxTexturedAsGltfGlbAndEmbeddedGivesIdenticalVoxelsAndSamplerDependen
     const VoxelGridSet grids = voxelize(soup, options, p.string());
     std::vector<std::pair<openvdb::Coord, openvdb::Vec3f>> out;
     auto albedo = grids.albedo->getConstAccessor();
-    for (auto it = grids.surface->cbeginValueOn(); it; ++it) out.emplace_back(it.getCoord(), albedo.getValue(it.getCoord()));
+    for (auto it = grids.surface->cbeginValueOn(); it; ++it)
+      out.emplace_back(it.getCoord(), albedo.getValue(it.getCoord()));
     return out;
   };
   const auto reference = colours(dir / "BoxTextured-glTF/BoxTextured.gltf");
@@ -164,8 +168,10 @@ TEST(Gltf, AMissingImageFallsBackToTheFactorWithACountedWarning) {
   GltfBuilder gltf;
   const int position = gltf.add_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, 3, "VEC3");
   const int uv = gltf.add_floats({0, 0, 1, 0, 0, 1}, 2, "VEC2");
-  gltf.doc["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", position}, {"TEXCOORD_0", uv}}}, {"material", 0}}}}}};
-  gltf.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.2, 0.4, 0.6, 1.0}}, {"baseColorTexture", {{"index", 0}}}}}}};
+  gltf.doc["meshes"] = {
+      {{"primitives", {{{"attributes", {{"POSITION", position}, {"TEXCOORD_0", uv}}}, {"material", 0}}}}}};
+  gltf.doc["materials"] = {
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {0.2, 0.4, 0.6, 1.0}}, {"baseColorTexture", {{"index", 0}}}}}}};
   gltf.doc["textures"] = {{{"source", 0}}};
   gltf.doc["images"] = {{{"uri", "not-there.png"}}};
   gltf.doc["nodes"] = {{{"mesh", 0}}};

@@ -39,12 +39,13 @@ TEST(Import, ReadsObjPlyStlAndOffOfTheSameTetrahedronAlike) {
              "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
              "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
              "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
-  write_text(dir / "t.stl",
-             "solid t\n"
-             "facet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 1 0 0\nendloop\nendfacet\n"
-             "facet normal 0 -1 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 0 1\nendloop\nendfacet\n"
-             "facet normal -1 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 1\nvertex 0 1 0\nendloop\nendfacet\n"
-             "facet normal 1 1 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 0 0 1\nendloop\nendfacet\nendsolid t\n");
+  write_text(
+      dir / "t.stl",
+      "solid t\n"
+      "facet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 1 0 0\nendloop\nendfacet\n"
+      "facet normal 0 -1 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 0 1\nendloop\nendfacet\n"
+      "facet normal -1 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 1\nvertex 0 1 0\nendloop\nendfacet\n"
+      "facet normal 1 1 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 0 0 1\nendloop\nendfacet\nendsolid t\n");
   VoxelizeOptions options;
   options.level = 5;
   const VoxelSet reference = voxel_set(voxelize(import_mesh(dir / "t.off"), options, "t.off"));
@@ -101,14 +102,16 @@ TEST(BadInput, AnOffFaceIndexOutOfRangeNamesTheFaceAndTheIndex) {
   const auto dir = scratch_dir();
   const auto path = write_text(dir / "bad.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 900\n");
   const std::string message = bad_input_message([&] { import_mesh(path); });
-  EXPECT_NE(message.find("bad.off: face 1: vertex index 900 out of range (mesh has 4 vertices)"), std::string::npos) << message;
+  EXPECT_NE(message.find("bad.off: face 1: vertex index 900 out of range (mesh has 4 vertices)"), std::string::npos)
+      << message;
 }
 
 TEST(BadInput, AnObjFaceIndexOutOfRangeIsReportedOneBasedAsWritten) {
   const auto dir = scratch_dir();
   const auto path = write_text(dir / "bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 900\n");
   const std::string message = bad_input_message([&] { import_mesh(path); });
-  EXPECT_NE(message.find("bad.obj: face 2: vertex index 900 out of range (mesh has 3 vertices"), std::string::npos) << message;
+  EXPECT_NE(message.find("bad.obj: face 2: vertex index 900 out of range (mesh has 3 vertices"), std::string::npos)
+      << message;
 }
 
 TEST(BadInput, NonFiniteCoordinatesInABinaryPlyAreSkippedAndCounted) {
@@ -146,8 +149,8 @@ TEST(BadInput, OnlyNonFiniteTrianglesIsAnError) {
 TEST(BadInput, AMissingObjTextureFallsBackToTheMaterialColourWithACountedWarning) {
   const auto dir = scratch_dir();
   write_text(dir / "m.mtl", "newmtl red\nKd 1 0 0\nmap_Kd missing.png\n");
-  const auto path = write_text(dir / "tex.obj",
-                               "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl red\nf 1/1 2/2 3/3\n");
+  const auto path = write_text(
+      dir / "tex.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl red\nf 1/1 2/2 3/3\n");
   const TriangleSoup soup = import_mesh(path);
   EXPECT_EQ(soup.stats.missing_textures, 1u);
   ASSERT_FALSE(soup.warnings.empty());

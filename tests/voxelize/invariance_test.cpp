@@ -30,7 +30,8 @@ TEST(Invariance, ScalingBy1e4GivesTheSameVoxelSet) {
 }
 
 // Every attribute of every voxel, for comparison.
-std::vector<std::tuple<openvdb::Coord, openvdb::Vec3f, openvdb::Vec3f, openvdb::Vec3f, int>> attributes(const VoxelGridSet& g) {
+std::vector<std::tuple<openvdb::Coord, openvdb::Vec3f, openvdb::Vec3f, openvdb::Vec3f, int>> attributes(
+    const VoxelGridSet& g) {
   std::vector<std::tuple<openvdb::Coord, openvdb::Vec3f, openvdb::Vec3f, openvdb::Vec3f, int>> out;
   auto normal = g.normal->getConstAccessor();
   auto uv = g.uv->getConstAccessor();

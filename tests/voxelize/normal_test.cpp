@@ -34,7 +34,8 @@ TEST(Normals, AreUnitLength) {
   options.level = 6;
   const VoxelGridSet grids = voxelize(torus(1, 0.3, 48, 24), options, "torus");
   auto normal = grids.normal->getConstAccessor();
-  for (auto it = grids.surface->cbeginValueOn(); it; ++it) ASSERT_NEAR(normal.getValue(it.getCoord()).length(), 1.0, 1e-5);
+  for (auto it = grids.surface->cbeginValueOn(); it; ++it)
+    ASSERT_NEAR(normal.getValue(it.getCoord()).length(), 1.0, 1e-5);
 }
 
 TEST(Normals, ThinSheetVoxelsShowOneSideNotTheCancelledAverage) {
@@ -42,7 +43,8 @@ TEST(Normals, ThinSheetVoxelsShowOneSideNotTheCancelledAverage) {
   VoxelizeOptions options;
   options.level = 6;
   VoxelizeStats stats;
-  const VoxelGridSet grids = voxelize(box({-1, -1, -0.0001}, {1, 1, 0.0001}, rotation_xyz(0.2, 0.1, 0)), options, "plate", &stats);
+  const VoxelGridSet grids =
+      voxelize(box({-1, -1, -0.0001}, {1, 1, 0.0001}, rotation_xyz(0.2, 0.1, 0)), options, "plate", &stats);
   EXPECT_GT(stats.thin_sheet_voxels, 0u);
   const glm::dvec3 plate_normal = rotation_xyz(0.2, 0.1, 0) * glm::dvec3(0, 0, 1);
   auto normal = grids.normal->getConstAccessor();

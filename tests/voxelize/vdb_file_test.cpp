@@ -34,7 +34,8 @@ TEST(VdbFile, WhatIsWrittenIsReadBackWithTheGridTransformExact) {
   EXPECT_EQ(voxel_set(read), voxel_set(written));
   auto uv_w = written.uv->getConstAccessor();
   auto uv_r = read.uv->getConstAccessor();
-  for (auto it = written.surface->cbeginValueOn(); it; ++it) ASSERT_EQ(uv_w.getValue(it.getCoord()), uv_r.getValue(it.getCoord()));
+  for (auto it = written.surface->cbeginValueOn(); it; ++it)
+    ASSERT_EQ(uv_w.getValue(it.getCoord()), uv_r.getValue(it.getCoord()));
 }
 
 TEST(VdbFile, EachGridMapsVoxelIndexToTheObjectSpaceCentreOfThatVoxel) {
@@ -42,7 +43,8 @@ TEST(VdbFile, EachGridMapsVoxelIndexToTheObjectSpaceCentreOfThatVoxel) {
   write_voxel_vdb(path, sample_grids());
   const VoxelGridSet read = read_voxel_vdb(path);
   const GridTransform& g = read.grid;
-  for (const auto& grid : {openvdb::GridBase::Ptr(read.surface), openvdb::GridBase::Ptr(read.normal), openvdb::GridBase::Ptr(read.albedo)}) {
+  for (const auto& grid : {openvdb::GridBase::Ptr(read.surface), openvdb::GridBase::Ptr(read.normal),
+                           openvdb::GridBase::Ptr(read.albedo)}) {
     const openvdb::Vec3d world = grid->indexToWorld(openvdb::Vec3d(3, 4, 5));
     EXPECT_NEAR(world.x(), g.origin[0] + 3.5 * g.voxel_size, 1e-12);
     EXPECT_NEAR(world.y(), g.origin[1] + 4.5 * g.voxel_size, 1e-12);

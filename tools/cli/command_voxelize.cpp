@@ -25,7 +25,8 @@ void add_voxelize_command(CLI::App& app, const GlobalOptions& global) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("voxelize", "Conservative surface voxelization of a mesh into an OpenVDB file");
-  sub->add_option("input", options->input, "Mesh: .obj .ply .stl .off .gltf .glb (Draco-compressed glTF too)")->required();
+  sub->add_option("input", options->input, "Mesh: .obj .ply .stl .off .gltf .glb (Draco-compressed glTF too)")
+      ->required();
   sub->add_option("-o,--output", options->output, "The OpenVDB file to write (.vdb)")->required();
   sub->add_option("--level", options->level, "Finest level L: 2^L voxels along the longest side of the padded bounds")
       ->required()
@@ -55,17 +56,19 @@ void add_voxelize_command(CLI::App& app, const GlobalOptions& global) {
     VoxelizeStats stats;
     VoxelGridSet grids = voxelize(soup, voxelize_options, options->input, &stats);
     progress.finish();
-    const double voxelize_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - import_seconds;
+    const double voxelize_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - import_seconds;
     grids.parameters["texture"] = options->texture;
     write_voxel_vdb(options->output, grids);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     if (!global.quiet && !global.json) {
       if (stats.skipped_non_finite > 0)
-        std::fprintf(stderr, "vxp: warning: %s: %llu triangles with NaN or Inf coordinates skipped\n", options->input.c_str(),
-                     static_cast<unsigned long long>(stats.skipped_non_finite));
+        std::fprintf(stderr, "vxp: warning: %s: %llu triangles with NaN or Inf coordinates skipped\n",
+                     options->input.c_str(), static_cast<unsigned long long>(stats.skipped_non_finite));
       if (global.verbose && stats.skipped_degenerate > 0)
-        std::fprintf(stderr, "vxp: note: %llu zero-area triangles skipped\n", static_cast<unsigned long long>(stats.skipped_degenerate));
+        std::fprintf(stderr, "vxp: note: %llu zero-area triangles skipped\n",
+                     static_cast<unsigned long long>(stats.skipped_degenerate));
     }
     const nlohmann::json result = {
         {"input", options->input},

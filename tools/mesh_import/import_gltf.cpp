@@ -127,9 +127,14 @@ struct GltfReader {
     if (view.byteOffset + view.byteLength > buffer.data.size() || need > view.byteLength)
       throw_bad_input(path, here,
                       "reaches past the end of its buffer (" + std::to_string(need) + " bytes needed in a view of " +
-                          std::to_string(view.byteLength) + ", buffer holds " + std::to_string(buffer.data.size()) + ")");
-    return {buffer.data.data() + view.byteOffset + accessor.byteOffset, stride, accessor.count,
-            accessor.componentType, components, accessor.normalized};
+                          std::to_string(view.byteLength) + ", buffer holds " + std::to_string(buffer.data.size()) +
+                          ")");
+    return {buffer.data.data() + view.byteOffset + accessor.byteOffset,
+            stride,
+            accessor.count,
+            accessor.componentType,
+            components,
+            accessor.normalized};
   }
 
   static double component(const AccessorView& v, std::size_t i, int c) {
@@ -177,12 +182,15 @@ struct GltfReader {
     } else {
       const auto& image = model.images[image_index];
       std::string hint = "image.png";
-      if (image.mimeType == "image/jpeg") hint = "image.jpg";
-      else if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0) hint = image.uri;
+      if (image.mimeType == "image/jpeg")
+        hint = "image.jpg";
+      else if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0)
+        hint = image.uri;
       try {
         if (image.image.empty()) throw_bad_input(path, name, "could not be loaded (" + image.uri + ")");
-        soup.textures.push_back(decode_texture(image.image.data(), image.image.size(), hint,
-                                               path.string() + " (" + name + (image.uri.rfind("data:", 0) == 0 ? "" : " " + image.uri) + ")"));
+        soup.textures.push_back(decode_texture(
+            image.image.data(), image.image.size(), hint,
+            path.string() + " (" + name + (image.uri.rfind("data:", 0) == 0 ? "" : " " + image.uri) + ")"));
         result = static_cast<int>(soup.textures.size()) - 1;
       } catch (const Error& e) {
         ++soup.stats.missing_textures;
@@ -218,7 +226,8 @@ struct GltfReader {
           ++soup.stats.missing_textures;
         } else if (pbr.baseColorTexture.texCoord != 0) {
           soup.warnings.push_back(path.string() + ": " + where + ": base colour uses TEXCOORD_" +
-                                  std::to_string(pbr.baseColorTexture.texCoord) + ", only set 0 is read; texture ignored");
+                                  std::to_string(pbr.baseColorTexture.texCoord) +
+                                  ", only set 0 is read; texture ignored");
         } else {
           const auto& texture = model.textures[tex];
           material.texture = texture_for_image(texture.source, where);
@@ -245,8 +254,10 @@ struct GltfReader {
     for (std::size_t i = 2; i < indices.size(); ++i) {
       if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         // Keep the winding of every second triangle consistent.
-        if (i % 2 == 0) out.insert(out.end(), {indices[i - 2], indices[i - 1], indices[i]});
-        else out.insert(out.end(), {indices[i - 1], indices[i - 2], indices[i]});
+        if (i % 2 == 0)
+          out.insert(out.end(), {indices[i - 2], indices[i - 1], indices[i]});
+        else
+          out.insert(out.end(), {indices[i - 1], indices[i - 2], indices[i]});
       } else {  // fan
         out.insert(out.end(), {indices[0], indices[i - 1], indices[i]});
       }
@@ -284,7 +295,8 @@ struct GltfReader {
         view.byteOffset + view.byteLength > model.buffers[view.buffer].data.size())
       throw_bad_input(path, here, "buffer view " + std::to_string(view_index) + " reaches past its buffer");
     draco::DecoderBuffer buffer;
-    buffer.Init(reinterpret_cast<const char*>(model.buffers[view.buffer].data.data() + view.byteOffset), view.byteLength);
+    buffer.Init(reinterpret_cast<const char*>(model.buffers[view.buffer].data.data() + view.byteOffset),
+                view.byteLength);
     draco::Decoder decoder;
     auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
     if (!decoded.ok()) throw_bad_input(path, here, "Draco cannot decode it: " + decoded.status().error_msg_string());
@@ -338,14 +350,17 @@ struct GltfReader {
     if (pv.components != 3 || pv.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
       throw_bad_input(path, where, "POSITION is not a float VEC3");
     std::vector<glm::dvec3> positions(pv.count);
-    for (std::size_t i = 0; i < pv.count; ++i) positions[i] = {component(pv, i, 0), component(pv, i, 1), component(pv, i, 2)};
+    for (std::size_t i = 0; i < pv.count; ++i)
+      positions[i] = {component(pv, i, 0), component(pv, i, 1), component(pv, i, 2)};
     std::vector<std::array<float, 2>> uvs;
     auto uv_attribute = primitive.attributes.find("TEXCOORD_0");
     if (uv_attribute != primitive.attributes.end()) {
       const AccessorView tv = view_of(uv_attribute->second, where + " TEXCOORD_0");
       if (tv.components != 2) throw_bad_input(path, where, "TEXCOORD_0 is not a VEC2");
       if (tv.count != pv.count)
-        throw_bad_input(path, where, "TEXCOORD_0 has " + std::to_string(tv.count) + " elements, POSITION " + std::to_string(pv.count));
+        throw_bad_input(
+            path, where,
+            "TEXCOORD_0 has " + std::to_string(tv.count) + " elements, POSITION " + std::to_string(pv.count));
       uvs.resize(tv.count);
       for (std::size_t i = 0; i < tv.count; ++i)
         uvs[i] = {static_cast<float>(component(tv, i, 0)), static_cast<float>(component(tv, i, 1))};
@@ -366,10 +381,12 @@ struct GltfReader {
   static glm::dmat4 local_transform(const tinygltf::Node& node) {
     if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());  // column-major, as glTF stores it
     glm::dmat4 t(1.0), r(1.0), s(1.0);
-    if (node.translation.size() == 3) t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1);
+    if (node.translation.size() == 3)
+      t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1);
     if (node.rotation.size() == 4)
       r = glm::mat4_cast(glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
-    if (node.scale.size() == 3) s = glm::scale(glm::dmat4(1.0), glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    if (node.scale.size() == 3)
+      s = glm::scale(glm::dmat4(1.0), glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
     return t * r * s;
   }
 
@@ -377,12 +394,14 @@ struct GltfReader {
     if (node_index < 0 || static_cast<std::size_t>(node_index) >= model.nodes.size())
       throw_bad_input(path, "node " + std::to_string(node_index), "does not exist");
     if (std::find(stack.begin(), stack.end(), node_index) != stack.end())
-      throw_bad_input(path, "node " + std::to_string(node_index), "is its own ancestor (a cycle in the node hierarchy)");
+      throw_bad_input(path, "node " + std::to_string(node_index),
+                      "is its own ancestor (a cycle in the node hierarchy)");
     const auto& node = model.nodes[node_index];
     const glm::dmat4 transform = parent * local_transform(node);
     if (node.mesh >= 0) {
       if (static_cast<std::size_t>(node.mesh) >= model.meshes.size())
-        throw_bad_input(path, "node " + std::to_string(node_index), "mesh " + std::to_string(node.mesh) + " does not exist");
+        throw_bad_input(path, "node " + std::to_string(node_index),
+                        "mesh " + std::to_string(node.mesh) + " does not exist");
       for (std::size_t p = 0; p < model.meshes[node.mesh].primitives.size(); ++p)
         read_primitive(node.mesh, static_cast<int>(p), transform);
     }
@@ -395,7 +414,8 @@ struct GltfReader {
     std::vector<int> roots;
     if (!model.scenes.empty()) {
       const int scene = model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) < model.scenes.size()
-                            ? model.defaultScene : 0;
+                            ? model.defaultScene
+                            : 0;
       roots = model.scenes[scene].nodes;
     } else {  // no scene: every node that is nobody's child
       std::vector<bool> is_child(model.nodes.size(), false);
@@ -421,7 +441,8 @@ TriangleSoup import_gltf(const std::filesystem::path& path, const ImportOptions&
   tinygltf::Model model;
   std::string error, warning;
   std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   std::ifstream file(path, std::ios::binary);
   if (!file) throw_environment(path, "cannot open the file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
@@ -429,11 +450,13 @@ TriangleSoup import_gltf(const std::filesystem::path& path, const ImportOptions&
   bool ok = false;
   if (extension == ".glb") {
     drop_draco_indices_glb(bytes);
-    ok = loader.LoadBinaryFromMemory(&model, &error, &warning, bytes.data(), static_cast<unsigned int>(bytes.size()), base_dir);
+    ok = loader.LoadBinaryFromMemory(&model, &error, &warning, bytes.data(), static_cast<unsigned int>(bytes.size()),
+                                     base_dir);
   } else {
     std::string text(bytes.begin(), bytes.end());
     drop_draco_indices(text);
-    ok = loader.LoadASCIIFromString(&model, &error, &warning, text.data(), static_cast<unsigned int>(text.size()), base_dir);
+    ok = loader.LoadASCIIFromString(&model, &error, &warning, text.data(), static_cast<unsigned int>(text.size()),
+                                    base_dir);
   }
   if (!ok) {
     while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();

@@ -36,7 +36,8 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
       if (!bad_index_ && (vh.idx() < 0 || static_cast<std::size_t>(vh.idx()) >= mesh_.n_vertices())) {
         std::ostringstream what;
         what << "vertex index " << vh.idx() + (one_based_ ? 1 : 0) << " out of range (mesh has " << mesh_.n_vertices()
-             << " vertices" << (one_based_ ? "; OpenMesh skips vertex lines it cannot parse, such as 'v nan 0 0'" : "") << ")";
+             << " vertices" << (one_based_ ? "; OpenMesh skips vertex lines it cannot parse, such as 'v nan 0 0'" : "")
+             << ")";
         bad_index_ = "face " + std::to_string(face + (one_based_ ? 1 : 0)) + ": " + what.str();
       }
     }
@@ -84,8 +85,8 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   mesh.request_vertex_texcoords2D();
   mesh.request_face_texture_index();
   mesh.request_face_colors();
-  OpenMesh::IO::Options read_options = OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord |
-                                       OpenMesh::IO::Options::FaceColor;
+  OpenMesh::IO::Options read_options =
+      OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceColor;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   CheckingImporter importer(mesh, extension == ".obj");

@@ -10,7 +10,8 @@ TriangleSoup import_mesh(const std::filesystem::path& path, const ImportOptions&
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw_bad_input(path, "", "no such file");
   std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   TriangleSoup soup;
   if (extension == ".gltf" || extension == ".glb")
     soup = detail::import_gltf(path, options);
@@ -31,7 +32,8 @@ TriangleSoup import_mesh(const std::filesystem::path& path, const ImportOptions&
         ++applied;
       }
     if (!soup.has_uvs())
-      soup.warnings.push_back(path.string() + ": --texture given but the mesh has no texture coordinates; it samples uv (0, 0)");
+      soup.warnings.push_back(path.string() +
+                              ": --texture given but the mesh has no texture coordinates; it samples uv (0, 0)");
     if (applied == 0) soup.warnings.push_back("--texture: every material already has a texture; not applied");
   }
   return soup;

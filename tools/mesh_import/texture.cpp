@@ -11,9 +11,7 @@
 namespace vxp {
 namespace {
 
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
+float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 Texture read_with(OIIO::ImageInput* input, const std::string& source) {
   if (!input) throw_bad_input(source, "texture", "cannot be read: " + OIIO::geterror());
@@ -27,8 +25,9 @@ Texture read_with(OIIO::ImageInput* input, const std::string& source) {
   // 8/16-bit images are sRGB unless tagged otherwise (glTF requires sRGB base colour); float images are linear.
   const std::string space = spec.get_string_attribute("oiio:ColorSpace");
   const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF;
-  const bool srgb = is_float ? OIIO::Strutil::iequals(space, "sRGB")
-                             : !(OIIO::Strutil::iequals(space, "linear") || OIIO::Strutil::iequals(space, "scene_linear"));
+  const bool srgb = is_float
+                        ? OIIO::Strutil::iequals(space, "sRGB")
+                        : !(OIIO::Strutil::iequals(space, "linear") || OIIO::Strutil::iequals(space, "scene_linear"));
   Texture texture;
   texture.source = source;
   texture.width = spec.width;
@@ -91,8 +90,10 @@ std::array<float, 3> Texture::sample_bilinear(float u, float v, TextureWrap wrap
     const double folded = f - period * std::floor(f / period);
     return static_cast<int>(folded);
   };
-  const int x0 = wrap_s == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fx, -1.0, double(width))) : to_int(fx, width);
-  const int y0 = wrap_t == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fy, -1.0, double(height))) : to_int(fy, height);
+  const int x0 =
+      wrap_s == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fx, -1.0, double(width))) : to_int(fx, width);
+  const int y0 = wrap_t == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fy, -1.0, double(height)))
+                                                      : to_int(fy, height);
   const int xs[2] = {wrap_index(x0, width, wrap_s), wrap_index(x0 + 1, width, wrap_s)};
   const int ys[2] = {wrap_index(y0, height, wrap_t), wrap_index(y0 + 1, height, wrap_t)};
   std::array<float, 3> result{};

@@ -7,8 +7,8 @@
 #include <array>
 #include <cmath>
 
-#include <glm/vec3.hpp>
 #include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
 namespace vxp::voxelize_detail {
 

@@ -12,14 +12,16 @@ namespace vxp {
 namespace {
 
 openvdb::math::Transform::Ptr index_to_object(const GridTransform& grid) {
-  // VDB voxel centres sit at integer index coordinates; voxel (i, j, k) is the cell [origin + ijk s, origin + (ijk+1) s).
+  // VDB voxel centres sit at integer index coordinates; voxel (i, j, k) is the cell [origin + ijk s, origin + (ijk+1)
+  // s).
   auto transform = openvdb::math::Transform::createLinearTransform(grid.voxel_size);
   transform->postTranslate(openvdb::Vec3d(grid.origin[0], grid.origin[1], grid.origin[2]) + 0.5 * grid.voxel_size);
   return transform;
 }
 
 template <typename GridT>
-typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::filesystem::path& path, const char* name) {
+typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::filesystem::path& path,
+                              const char* name) {
   for (const auto& grid : *grids)
     if (grid && grid->getName() == name) {
       auto typed = openvdb::gridPtrCast<GridT>(grid);
@@ -63,10 +65,13 @@ void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& set)
 
   openvdb::MetaMap meta;
   meta.insertMeta("vxp_level", openvdb::Int32Metadata(static_cast<std::int32_t>(set.grid.finest_level)));
-  meta.insertMeta("vxp_origin", openvdb::Vec3DMetadata(openvdb::Vec3d(set.grid.origin[0], set.grid.origin[1], set.grid.origin[2])));
+  meta.insertMeta("vxp_origin",
+                  openvdb::Vec3DMetadata(openvdb::Vec3d(set.grid.origin[0], set.grid.origin[1], set.grid.origin[2])));
   meta.insertMeta("vxp_voxel_size", openvdb::DoubleMetadata(set.grid.voxel_size));
-  meta.insertMeta("vxp_bounds_min", openvdb::Vec3DMetadata(openvdb::Vec3d(set.bounds_min[0], set.bounds_min[1], set.bounds_min[2])));
-  meta.insertMeta("vxp_bounds_max", openvdb::Vec3DMetadata(openvdb::Vec3d(set.bounds_max[0], set.bounds_max[1], set.bounds_max[2])));
+  meta.insertMeta("vxp_bounds_min",
+                  openvdb::Vec3DMetadata(openvdb::Vec3d(set.bounds_min[0], set.bounds_min[1], set.bounds_min[2])));
+  meta.insertMeta("vxp_bounds_max",
+                  openvdb::Vec3DMetadata(openvdb::Vec3d(set.bounds_max[0], set.bounds_max[1], set.bounds_max[2])));
   meta.insertMeta("vxp_source", openvdb::StringMetadata(set.source));
   meta.insertMeta("vxp_parameters", openvdb::StringMetadata(set.parameters.dump()));
   meta.insertMeta("vxp_albedo_space", openvdb::StringMetadata("linear"));

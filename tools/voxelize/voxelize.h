@@ -39,8 +39,8 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
 #include <openvdb/openvdb.h>
+#include <nlohmann/json.hpp>
 
 #include "tools/mesh_import/mesh_import.h"
 #include "vxp/formats/metadata.h"
@@ -57,13 +57,13 @@ struct VoxelizeOptions {
 };
 
 struct VoxelizeStats {
-  std::uint64_t triangles = 0;             // in the soup
-  std::uint64_t skipped_non_finite = 0;    // a corner with NaN or Inf
-  std::uint64_t skipped_degenerate = 0;    // zero area (collinear or repeated corners)
-  std::uint64_t voxels = 0;                // set voxels
-  std::uint64_t thin_sheet_voxels = 0;     // voxels that took the largest part's normal (see above)
-  std::uint64_t triangle_tile_pairs = 0;   // work items
-  std::uint64_t leaf_nodes = 0;            // 8^3 OpenVDB leaves holding the voxels (memory is ~ leaves x 20 KB)
+  std::uint64_t triangles = 0;            // in the soup
+  std::uint64_t skipped_non_finite = 0;   // a corner with NaN or Inf
+  std::uint64_t skipped_degenerate = 0;   // zero area (collinear or repeated corners)
+  std::uint64_t voxels = 0;               // set voxels
+  std::uint64_t thin_sheet_voxels = 0;    // voxels that took the largest part's normal (see above)
+  std::uint64_t triangle_tile_pairs = 0;  // work items
+  std::uint64_t leaf_nodes = 0;           // 8^3 OpenVDB leaves holding the voxels (memory is ~ leaves x 20 KB)
 };
 
 // The voxel grids of one model, as written to and read from the .vdb file. Index space of every grid is voxel
@@ -77,10 +77,10 @@ struct VoxelGridSet {
 
   // Read attributes with getValue() (or an accessor) at the surface grid's active voxels: a uniform attribute
   // grid (see above) has no active voxels of its own.
-  openvdb::MaskGrid::Ptr surface;  // active voxels = the set voxels
-  openvdb::Vec3SGrid::Ptr normal;  // unit normal
-  openvdb::Vec3SGrid::Ptr uv;      // (u, v, 0)
-  openvdb::Vec3SGrid::Ptr albedo;  // linear RGB
+  openvdb::MaskGrid::Ptr surface;    // active voxels = the set voxels
+  openvdb::Vec3SGrid::Ptr normal;    // unit normal
+  openvdb::Vec3SGrid::Ptr uv;        // (u, v, 0)
+  openvdb::Vec3SGrid::Ptr albedo;    // linear RGB
   openvdb::Int32Grid::Ptr material;  // index into the source's materials (glTF material order; OBJ: order of first use)
 };
 

@@ -85,6 +85,8 @@ TEST(Cli, InspectShowsSectionsLevelsAndTransform) {
   EXPECT_EQ(summary["levels"][2]["voxels"], vxp::test::sphere_points(5).size());
   EXPECT_GT(summary["levels"][2]["bytes_per_voxel"]["total"].get<double>(), 0.0);
   EXPECT_EQ(summary["metadata"]["grid"]["voxel_size"], 0.25);
+  EXPECT_DOUBLE_EQ(summary["bytes_per_finest_voxel"].get<double>(),
+                   summary["file_bytes"].get<double>() / double(vxp::test::sphere_points(5).size()));
 }
 
 TEST(Cli, VerifyPassesAGoodPackageAndExits2NamingTheDamagedSection) {

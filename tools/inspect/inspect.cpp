@@ -90,6 +90,10 @@ json inspect_package(const PackageReader& reader) {
   if (reader.find(pkg::SectionKind::metadata)) {
     const Metadata m = read_metadata(reader);
     out["metadata"] = to_json(m);
+    // The whole package (every level, all attributes) against the voxels of the finest level.
+    if (const SectionInfo* finest = reader.find(pkg::SectionKind::lod_points, m.grid.finest_level);
+        finest && finest->item_count > 0)
+      out["bytes_per_finest_voxel"] = double(reader.file_size()) / double(finest->item_count);
   }
   return out;
 }
@@ -98,7 +102,13 @@ std::string format_inspection(const json& summary) {
   std::ostringstream os;
   os << summary["file"].get<std::string>() << "\n";
   os << "  format " << summary["format"]["major"] << "." << summary["format"]["minor"] << ", "
-     << human_bytes(summary["file_bytes"].get<double>()) << ", " << summary["sections"].size() << " sections\n";
+     << human_bytes(summary["file_bytes"].get<double>()) << ", " << summary["sections"].size() << " sections";
+  if (summary.contains("bytes_per_finest_voxel")) {
+    char bpv[64];
+    std::snprintf(bpv, sizeof bpv, ", %.2f bytes per finest-level voxel", summary["bytes_per_finest_voxel"].get<double>());
+    os << bpv;
+  }
+  os << "\n";
   if (summary.contains("metadata")) {
     const auto& m = summary["metadata"];
     const auto& g = m["grid"];

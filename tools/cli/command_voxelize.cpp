@@ -32,11 +32,13 @@ void add_voxelize_command(CLI::App& app, const GlobalOptions& global) {
       ->required()
       ->check(CLI::Range(1, 16));
   sub->add_option("--texture", options->texture, "Base-colour texture for a mesh whose file names none");
-  sub->add_flag("--solid", options->solid, "Fill the interior of watertight meshes [not implemented yet]");
+  sub->add_flag("--solid", options->solid,
+                "Also set the voxels enclosed by the surface (flooded from outside; up to level 10)");
   sub->add_option("--threads", options->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
 
   sub->callback([options, &global] {
-    if (options->solid) throw Error(ErrorKind::usage, "--solid is not implemented yet (issue 3 leaves it optional)");
+    if (options->solid && options->level > static_cast<std::uint32_t>(kMaxSolidLevel))
+      throw Error(ErrorKind::usage, "--solid works up to --level " + std::to_string(kMaxSolidLevel));
     std::unique_ptr<tbb::global_control> threads;
     if (options->threads > 0)
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, options->threads);
@@ -53,6 +55,7 @@ void add_voxelize_command(CLI::App& app, const GlobalOptions& global) {
     VoxelizeOptions voxelize_options;
     voxelize_options.level = options->level;
     voxelize_options.progress = &progress;
+    voxelize_options.solid = options->solid;
     VoxelizeStats stats;
     VoxelGridSet grids = voxelize(soup, voxelize_options, options->input, &stats);
     progress.finish();
@@ -81,6 +84,7 @@ void add_voxelize_command(CLI::App& app, const GlobalOptions& global) {
         {"skipped_non_triangle_primitives", soup.stats.non_triangle_primitives},
         {"voxels", stats.voxels},
         {"thin_sheet_voxels", stats.thin_sheet_voxels},
+        {"interior_voxels", stats.interior_voxels},
         {"leaf_nodes", stats.leaf_nodes},
         {"voxel_size", grids.grid.voxel_size},
         {"origin", grids.grid.origin},

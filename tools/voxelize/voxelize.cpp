@@ -140,6 +140,8 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
   const std::uint32_t level = grid.finest_level;
   if (level < 1 || level > kMaxLevel)
     throw Error(ErrorKind::usage, "level " + std::to_string(level) + " is out of range");
+  if (options.solid && level > static_cast<std::uint32_t>(kMaxSolidLevel))
+    throw Error(ErrorKind::usage, "--solid works up to level " + std::to_string(kMaxSolidLevel));
   const int cells = 1 << level;
   const glm::dvec3 origin(grid.origin[0], grid.origin[1], grid.origin[2]);
   const double inv_size = 1.0 / grid.voxel_size;
@@ -429,6 +431,8 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
         }
       });
 
+  result.grid = grid;
+  if (options.solid) stats.interior_voxels = fill_interior(result);
   stats.voxels = result.surface->activeVoxelCount();
   stats.leaf_nodes = result.surface->tree().leafCount();
   stats.thin_sheet_voxels = thin_sheets;
@@ -438,7 +442,7 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
   result.bounds_min = {bmin.x, bmin.y, bmin.z};
   result.bounds_max = {bmax.x, bmax.y, bmax.z};
   result.source = source;
-  result.parameters = {{"level", level}};
+  result.parameters = {{"level", level}, {"solid", options.solid}};
   return result;
 }
 

@@ -54,7 +54,12 @@ struct VoxelizeOptions {
   // Use this grid instead of the padded bounding cube (tests; re-voxelizing onto another model's grid).
   std::optional<GridTransform> grid;
   Progress* progress = nullptr;  // advanced per tile; null: none
+  // Also set the voxels enclosed by the surface (see fill_interior); level <= kMaxSolidLevel.
+  bool solid = false;
 };
+
+// The highest level --solid supports: it keeps one byte per voxel of the whole grid (1 GiB at level 10).
+constexpr int kMaxSolidLevel = 10;
 
 struct VoxelizeStats {
   std::uint64_t triangles = 0;            // in the soup
@@ -63,6 +68,7 @@ struct VoxelizeStats {
   std::uint64_t voxels = 0;               // set voxels
   std::uint64_t thin_sheet_voxels = 0;    // voxels that took the largest part's normal (see above)
   std::uint64_t triangle_tile_pairs = 0;  // work items
+  std::uint64_t interior_voxels = 0;      // added by `solid`
   std::uint64_t leaf_nodes = 0;           // 8^3 OpenVDB leaves holding the voxels (memory is ~ leaves x 20 KB)
 };
 
@@ -100,6 +106,13 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
 // file metadata vxp_level (int), vxp_origin (vec3d), vxp_voxel_size (double), vxp_bounds_min/max (vec3d),
 // vxp_source (string), vxp_parameters (JSON string), vxp_albedo_space = "linear", vxp_uv_convention.
 void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& grids);
+
+// Adds to grids.surface every voxel that the exterior cannot reach: the exterior is flooded from the grid's
+// border through voxels that are not set (26-separating surfaces are not crossed by 6-connected flooding).
+// A mesh with a hole larger than a voxel has no interior. Interior voxels get no attribute values: they read
+// each attribute grid's background (normal (0, 0, 0)). Returns the number added. Throws vxp::Error(usage)
+// above kMaxSolidLevel.
+std::uint64_t fill_interior(VoxelGridSet& grids);
 
 // Reads a file written by write_voxel_vdb. Throws vxp::Error(bad_input) naming the file and the grid or metadata
 // item that is missing or of the wrong type, or if the file is not an OpenVDB file.

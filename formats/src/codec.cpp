@@ -30,15 +30,16 @@ std::vector<std::byte> decompress_growing(std::span<const std::byte> stored, std
     if (r == 0) break;  // frame complete
     if (produced == out.size()) {
       if (out.size() == raw_size)
-        throw Error(ErrorKind::bad_input, what + ": zstd frame holds more than its raw size " + std::to_string(raw_size));
+        throw Error(ErrorKind::bad_input,
+                    what + ": zstd frame holds more than its raw size " + std::to_string(raw_size));
       out.resize(std::min<std::uint64_t>(raw_size, std::uint64_t(out.size()) * 2));
     } else if (in.pos == in.size && o.pos == 0) {
       throw Error(ErrorKind::bad_input, what + ": zstd frame is truncated");
     }
   }
   if (produced != raw_size)
-    throw Error(ErrorKind::bad_input, what + ": decoded " + std::to_string(produced) + " bytes, expected " +
-                                          std::to_string(raw_size));
+    throw Error(ErrorKind::bad_input,
+                what + ": decoded " + std::to_string(produced) + " bytes, expected " + std::to_string(raw_size));
   return out;
 }
 
@@ -80,13 +81,14 @@ std::vector<std::byte> decode(pkg::Codec codec, std::span<const std::byte> store
       const std::size_t frame_bytes = ZSTD_findFrameCompressedSize(stored.data(), stored.size());
       if (ZSTD_isError(frame_bytes)) throw Error(ErrorKind::bad_input, what + ": not a zstd frame");
       if (frame_bytes != stored.size())
-        throw Error(ErrorKind::bad_input, what + ": " + std::to_string(stored.size() - frame_bytes) +
-                                              " bytes follow the zstd frame");
+        throw Error(ErrorKind::bad_input,
+                    what + ": " + std::to_string(stored.size() - frame_bytes) + " bytes follow the zstd frame");
       const unsigned long long frame = ZSTD_getFrameContentSize(stored.data(), stored.size());
       if (frame != raw_size)
-        throw Error(ErrorKind::bad_input, what + ": zstd frame declares " +
-                                              (frame == ZSTD_CONTENTSIZE_UNKNOWN ? "no content size" : std::to_string(frame) + " bytes") +
-                                              " but raw size says " + std::to_string(raw_size));
+        throw Error(ErrorKind::bad_input,
+                    what + ": zstd frame declares " +
+                        (frame == ZSTD_CONTENTSIZE_UNKNOWN ? "no content size" : std::to_string(frame) + " bytes") +
+                        " but raw size says " + std::to_string(raw_size));
       return decompress_growing(stored, raw_size, what);
     }
     case pkg::Codec::draco:

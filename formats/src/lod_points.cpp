@@ -16,7 +16,9 @@ std::uint16_t to_snorm16(float v) {
   return static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 32767.0f)));
 }
 float from_snorm16(std::uint16_t v) { return std::max(static_cast<std::int16_t>(v) / 32767.0f, -1.0f); }
-std::uint16_t to_unorm16(float v) { return static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); }
+std::uint16_t to_unorm16(float v) {
+  return static_cast<std::uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f));
+}
 float from_unorm16(std::uint16_t v) { return v / 65535.0f; }
 float sign_not_zero(float v) { return v >= 0.0f ? 1.0f : -1.0f; }
 
@@ -35,7 +37,8 @@ std::uint64_t spread_bits(std::uint32_t v) {
 std::uint32_t encode_octahedral(glm::vec3 n) {
   n /= std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   glm::vec2 p(n.x, n.y);
-  if (n.z < 0.0f) p = glm::vec2((1.0f - std::abs(n.y)) * sign_not_zero(n.x), (1.0f - std::abs(n.x)) * sign_not_zero(n.y));
+  if (n.z < 0.0f)
+    p = glm::vec2((1.0f - std::abs(n.y)) * sign_not_zero(n.x), (1.0f - std::abs(n.x)) * sign_not_zero(n.y));
   return std::uint32_t(to_snorm16(p.x)) | std::uint32_t(to_snorm16(p.y)) << 16;
 }
 

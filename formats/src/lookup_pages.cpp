@@ -36,8 +36,8 @@ void LookupPagesBuilder::add_page(std::array<std::uint32_t, 3> page, std::span<c
                                   std::uint64_t first_point, std::uint32_t point_count) {
   const std::size_t expected = std::size_t(page_size_[0]) * page_size_[1] * page_size_[2];
   if (cells.size() != expected)
-    throw Error(ErrorKind::usage, "lookup page holds " + std::to_string(cells.size()) + " cells, expected " +
-                                      std::to_string(expected));
+    throw Error(ErrorKind::usage,
+                "lookup page holds " + std::to_string(cells.size()) + " cells, expected " + std::to_string(expected));
   if (std::all_of(cells.begin(), cells.end(), [](std::uint32_t c) { return c == kEmptyCell; }))
     throw Error(ErrorKind::usage, "lookup page " + page_name(page.data()) + " is empty; empty pages are not stored");
   auto stored = encode(codec_, std::as_bytes(cells), zstd_level_);
@@ -66,8 +66,16 @@ void LookupPagesBuilder::write(PackageWriter& writer) {
   std::memcpy(directory.data() + sizeof header, entries_.data(), entries_.size() * sizeof(PageEntry));
   writer.add(pkg::SectionKind::page_directory, level_, directory, {.item_count = entries_.size()});
   // The pages are compressed one by one already; the section itself is stored as is.
-  SectionInfo pages{pkg::SectionKind::lookup_pages, level_, 0, 0, bytes_.size(), pkg::Codec::none,
-                    pkg::kSectionRequired, 0, entries_.size(), true};
+  SectionInfo pages{pkg::SectionKind::lookup_pages,
+                    level_,
+                    0,
+                    0,
+                    bytes_.size(),
+                    pkg::Codec::none,
+                    pkg::kSectionRequired,
+                    0,
+                    entries_.size(),
+                    true};
   writer.add_encoded(pages, bytes_);
 }
 
@@ -81,8 +89,10 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
   if (raw.size() < sizeof header_) fail("shorter than its 32-byte header");
   std::memcpy(&header_, raw.data(), sizeof header_);
   for (auto s : header_.page_size)
-    if (s == 0 || !std::has_single_bit(s) || s > 256) fail("page size " + std::to_string(s) + " is not a power of two in 1..256");
-  if (header_.cell_format != 1) fail("cell format " + std::to_string(header_.cell_format) + ", expected 1 (u32 point id)");
+    if (s == 0 || !std::has_single_bit(s) || s > 256)
+      fail("page size " + std::to_string(s) + " is not a power of two in 1..256");
+  if (header_.cell_format != 1)
+    fail("cell format " + std::to_string(header_.cell_format) + ", expected 1 (u32 point id)");
   if (level > pkg::kMaxLevel || header_.grid_cells != (1u << level))
     fail("grid of " + std::to_string(header_.grid_cells) + " cells does not match level " + std::to_string(level));
   if ((raw.size() - sizeof header_) % sizeof(PageEntry) != 0 ||
@@ -97,12 +107,16 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
     const PageEntry& e = entries_[i];
     const std::string entry = "entry " + std::to_string(i) + ", " + page_name(e.page) + ": ";
     for (int a = 0; a < 3; ++a)
-      if (std::uint64_t(e.page[a]) * header_.page_size[a] >= header_.grid_cells) fail(entry + "outside the level's grid");
-    if (e.codec > static_cast<std::uint32_t>(pkg::Codec::zstd)) fail(entry + "unknown codec " + std::to_string(e.codec));
+      if (std::uint64_t(e.page[a]) * header_.page_size[a] >= header_.grid_cells)
+        fail(entry + "outside the level's grid");
+    if (e.codec > static_cast<std::uint32_t>(pkg::Codec::zstd))
+      fail(entry + "unknown codec " + std::to_string(e.codec));
     if (e.offset > pages_section_->stored_size || e.stored_size > pages_section_->stored_size - e.offset)
       fail(entry + "bytes lie outside lookup_pages[" + std::to_string(level) + "]");
-    if (e.raw_size != cells * 4) fail(entry + "raw size " + std::to_string(e.raw_size) + ", expected " + std::to_string(cells * 4));
-    if (e.point_count == 0 || e.point_count > cells) fail(entry + "point count " + std::to_string(e.point_count) + " out of range");
+    if (e.raw_size != cells * 4)
+      fail(entry + "raw size " + std::to_string(e.raw_size) + ", expected " + std::to_string(cells * 4));
+    if (e.point_count == 0 || e.point_count > cells)
+      fail(entry + "point count " + std::to_string(e.point_count) + " out of range");
     keys_.push_back(page_key(e.page));
     if (i > 0 && keys_[i] <= keys_[i - 1]) fail(entry + "not in Morton order (or repeated)");
   }

@@ -49,12 +49,12 @@ const nlohmann::json& field(const nlohmann::json& json, const char* name, const 
   return json.at(name);
 }
 
-std::array<double, 3> vec3(const nlohmann::json& json, const char* name, const std::string& where,
-                           const char* parent) {
+std::array<double, 3> vec3(const nlohmann::json& json, const char* name, const std::string& where, const char* parent) {
   const auto& v = field(json, name, where, parent);
   if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number() ||
       !std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) || !std::isfinite(v[2].get<double>()))
-    throw Error(ErrorKind::bad_input, where + ": metadata field '" + std::string(parent) + name + "' is not 3 finite numbers");
+    throw Error(ErrorKind::bad_input,
+                where + ": metadata field '" + std::string(parent) + name + "' is not 3 finite numbers");
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
 
@@ -71,8 +71,8 @@ Metadata metadata_from_json(const nlohmann::json& json, const std::string& where
   const auto& grid = field(json, "grid", where, "");
   const auto& level = field(grid, "finest_level", where, "grid.");
   if (!level.is_number_unsigned() || level.get<std::uint64_t>() > pkg::kMaxLevel)
-    throw Error(ErrorKind::bad_input, where + ": metadata field 'grid.finest_level' is not a level in 0.." +
-                                          std::to_string(pkg::kMaxLevel));
+    throw Error(ErrorKind::bad_input,
+                where + ": metadata field 'grid.finest_level' is not a level in 0.." + std::to_string(pkg::kMaxLevel));
   m.grid.finest_level = level.get<std::uint32_t>();
   m.grid.origin = vec3(grid, "origin", where, "grid.");
   const auto& size = field(grid, "voxel_size", where, "grid.");
@@ -101,7 +101,8 @@ Metadata read_metadata(const PackageReader& reader) {
   auto json = nlohmann::json::parse(reinterpret_cast<const char*>(bytes.data()),
                                     reinterpret_cast<const char*>(bytes.data()) + bytes.size(), limit_depth, false);
   if (too_deep)
-    throw_bad_input(reader.path(), "metadata", "JSON nested deeper than " + std::to_string(kMaxMetadataDepth) + " levels");
+    throw_bad_input(reader.path(), "metadata",
+                    "JSON nested deeper than " + std::to_string(kMaxMetadataDepth) + " levels");
   if (json.is_discarded()) throw_bad_input(reader.path(), "metadata", "not valid JSON");
   return metadata_from_json(json, reader.where(*section));
 }

@@ -33,8 +33,8 @@ void PackageReader::parse_header_and_toc() {
   if (bytes.size() < pkg::kHeaderSize) {
     if (bytes.size() >= 4 && std::memcmp(bytes.data(), pkg::kMagic.data(), 4) != 0)
       throw_bad_input(path, "header", "not a vxp package (wrong magic)");
-    throw_bad_input(path, "header", "file is " + std::to_string(bytes.size()) +
-                                        " bytes, shorter than the 64-byte header (truncated?)");
+    throw_bad_input(path, "header",
+                    "file is " + std::to_string(bytes.size()) + " bytes, shorter than the 64-byte header (truncated?)");
   }
   const auto header = load<pkg::Header>(bytes, 0);
   if (header.magic != pkg::kMagic) throw_bad_input(path, "header", "not a vxp package (wrong magic)");
@@ -55,12 +55,14 @@ void PackageReader::parse_header_and_toc() {
 
   // The TOC: an entry may grow in a later minor version; this reader reads the first 64 bytes of each.
   if (header.toc_entry_size < pkg::kTocEntrySize || header.toc_entry_size % 8 != 0)
-    throw_bad_input(path, "table of contents",
-                    "entry size " + std::to_string(header.toc_entry_size) + ", expected a multiple of 8 of at least 64");
+    throw_bad_input(
+        path, "table of contents",
+        "entry size " + std::to_string(header.toc_entry_size) + ", expected a multiple of 8 of at least 64");
   if (header.toc_offset % pkg::kSectionAlignment != 0 || header.toc_offset < pkg::kHeaderSize ||
       header.toc_offset > bytes.size())
-    throw_bad_input(path, "table of contents", "offset " + std::to_string(header.toc_offset) +
-                                                   " is not a 64-byte aligned position inside the file");
+    throw_bad_input(
+        path, "table of contents",
+        "offset " + std::to_string(header.toc_offset) + " is not a 64-byte aligned position inside the file");
   const std::uint64_t room = bytes.size() - header.toc_offset;
   if (header.toc_count > room / header.toc_entry_size)
     throw_bad_input(path, "table of contents",
@@ -68,8 +70,9 @@ void PackageReader::parse_header_and_toc() {
                         " bytes after its offset");
   const std::uint64_t toc_bytes = header.toc_count * header.toc_entry_size;
   if (header.toc_offset + toc_bytes != bytes.size())
-    throw_bad_input(path, "table of contents", std::to_string(bytes.size() - header.toc_offset - toc_bytes) +
-                                                   " bytes follow it; the TOC ends the file");
+    throw_bad_input(
+        path, "table of contents",
+        std::to_string(bytes.size() - header.toc_offset - toc_bytes) + " bytes follow it; the TOC ends the file");
   if (header.reserved != 0) throw_bad_input(path, "header", "reserved field is not 0");
   if (checksum(bytes.subspan(header.toc_offset, toc_bytes)) != header.toc_checksum)
     throw_bad_input(path, "table of contents", "checksum mismatch (corrupted)");
@@ -77,15 +80,14 @@ void PackageReader::parse_header_and_toc() {
   sections_.reserve(header.toc_count);
   for (std::uint64_t i = 0; i < header.toc_count; ++i) {
     const auto e = load<pkg::TocEntry>(bytes, header.toc_offset + i * header.toc_entry_size);
-    const std::string where = "table of contents entry " + std::to_string(i) + " (" +
-                              pkg::section_label(e.kind, e.level) + ")";
+    const std::string where =
+        "table of contents entry " + std::to_string(i) + " (" + pkg::section_label(e.kind, e.level) + ")";
     const bool known = pkg::is_known_kind(e.kind);
     if (!known && (e.flags & pkg::kSectionRequired))
       throw_bad_input(path, where, "required section of a kind this vxp does not know (written by a newer vxp?)");
     if (e.offset % pkg::kSectionAlignment != 0)
       throw_bad_input(path, where, "offset " + std::to_string(e.offset) + " is not 64-byte aligned");
-    if (e.offset < pkg::kHeaderSize || e.offset > header.toc_offset ||
-        e.stored_size > header.toc_offset - e.offset)
+    if (e.offset < pkg::kHeaderSize || e.offset > header.toc_offset || e.stored_size > header.toc_offset - e.offset)
       throw_bad_input(path, where,
                       "bytes " + std::to_string(e.offset) + "+" + std::to_string(e.stored_size) +
                           " lie outside the section area (64.." + std::to_string(header.toc_offset) + ")");
@@ -99,15 +101,15 @@ void PackageReader::parse_header_and_toc() {
       const bool per_level = pkg::is_per_level(kind);
       const std::uint32_t max_level = kind == pkg::SectionKind::textures ? pkg::kMaxTextures - 1 : pkg::kMaxLevel;
       if (per_level && e.level > max_level)
-        throw_bad_input(path, where, "level " + std::to_string(e.level) + " is outside 0.." + std::to_string(max_level));
+        throw_bad_input(path, where,
+                        "level " + std::to_string(e.level) + " is outside 0.." + std::to_string(max_level));
       if (!per_level && e.level != pkg::kNoLevel)
         throw_bad_input(path, where, "a section of the whole object carries level " + std::to_string(e.level));
       if (codec == pkg::Codec::none && e.raw_size != e.stored_size)
         throw_bad_input(path, where, "stored without a codec but raw and stored sizes differ");
     }
-    sections_.push_back(SectionInfo{static_cast<pkg::SectionKind>(e.kind), e.level, e.offset, e.stored_size,
-                                    e.raw_size, static_cast<pkg::Codec>(e.codec), e.flags, e.checksum, e.item_count,
-                                    known});
+    sections_.push_back(SectionInfo{static_cast<pkg::SectionKind>(e.kind), e.level, e.offset, e.stored_size, e.raw_size,
+                                    static_cast<pkg::Codec>(e.codec), e.flags, e.checksum, e.item_count, known});
   }
 
   // Sections may not overlap each other (a TOC that aliases bytes is corrupt or hostile), nor repeat.
@@ -144,8 +146,9 @@ std::span<const std::byte> PackageReader::stored(const SectionInfo& section) con
   auto bytes = file_.bytes().subspan(section.offset, section.stored_size);
   const std::uint64_t actual = checksum(bytes);
   if (actual != section.checksum)
-    throw_bad_input(path(), section.label(),
-                    "checksum mismatch (stored " + hex(section.checksum) + ", computed " + hex(actual) + "): corrupted");
+    throw_bad_input(
+        path(), section.label(),
+        "checksum mismatch (stored " + hex(section.checksum) + ", computed " + hex(actual) + "): corrupted");
   return bytes;
 }
 
@@ -162,8 +165,6 @@ std::span<const std::byte> PackageReader::stored_range(const SectionInfo& sectio
   return file_.bytes().subspan(section.offset + offset, size);
 }
 
-std::string PackageReader::where(const SectionInfo& section) const {
-  return path().string() + ": " + section.label();
-}
+std::string PackageReader::where(const SectionInfo& section) const { return path().string() + ": " + section.label(); }
 
 }  // namespace vxp

@@ -14,9 +14,7 @@ namespace vxp {
 
 namespace {
 
-std::span<const std::byte> as_bytes_of(const auto& value) {
-  return std::as_bytes(std::span(&value, 1));
-}
+std::span<const std::byte> as_bytes_of(const auto& value) { return std::as_bytes(std::span(&value, 1)); }
 
 [[noreturn]] void throw_io(const std::filesystem::path& path, const char* what, int err) {
   throw_environment(path, std::string(what) + ": " + std::strerror(err));

@@ -43,7 +43,8 @@ ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& w
               mesh.triangles.size() * 12);
   for (std::size_t i = 0; i < mesh.positions.size(); ++i)
     for (float c : mesh.positions[i])
-      if (!std::isfinite(c)) throw Error(ErrorKind::bad_input, where + ": vertex " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(c))
+        throw Error(ErrorKind::bad_input, where + ": vertex " + std::to_string(i) + " is not finite");
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
     for (std::uint32_t v : mesh.triangles[i])
       if (v >= counts[0])

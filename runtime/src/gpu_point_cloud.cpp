@@ -12,7 +12,8 @@ namespace vxp {
 
 GpuPointCloud::GpuPointCloud(const PackageReader& reader, std::uint32_t level) : level_(level) {
   const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
-  if (!section) throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
+  if (!section)
+    throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
   const auto raw = reader.read(*section);
   const auto records = point_records(raw, section->item_count, reader.where(*section));
   count_ = records.size();

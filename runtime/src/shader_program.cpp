@@ -17,8 +17,10 @@ namespace {
 
 std::string resolve_includes(std::string_view name, int depth) {
   const std::string_view text = shaders::find(name);
-  if (text.empty()) throw Error(ErrorKind::environment, "shader '" + std::string(name) + "' is not embedded in this build");
-  if (depth > 8) throw Error(ErrorKind::environment, "shader includes nest deeper than 8 at '" + std::string(name) + "'");
+  if (text.empty())
+    throw Error(ErrorKind::environment, "shader '" + std::string(name) + "' is not embedded in this build");
+  if (depth > 8)
+    throw Error(ErrorKind::environment, "shader includes nest deeper than 8 at '" + std::string(name) + "'");
   std::istringstream in{std::string(text)};
   std::string out, line;
   while (std::getline(in, line)) {

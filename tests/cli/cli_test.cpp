@@ -37,8 +37,9 @@ CommandResult vxp_run(const std::string& args) {
   return run;
 }
 
-const char* kSubcommands[] = {"voxelize", "build-svo", "extract-lod-points", "bake-lookup", "simplify-proxy",
-                              "convert",  "inspect",   "render",             "bench"};
+const char* kSubcommands[] = {"voxelize",    "build-svo",      "extract-lod-points",
+                              "bake-lookup", "simplify-proxy", "convert",
+                              "inspect",     "render",         "bench"};
 
 }  // namespace
 
@@ -128,7 +129,8 @@ std::filesystem::path write_box_obj(const std::filesystem::path& dir) {
 TEST(Cli, ConvertWritesAPackageThatVerifiesAndReportsItsFigures) {
   const auto dir = vxp::test::scratch_dir();
   const auto mesh = write_box_obj(dir);
-  const CommandResult run = vxp_run("convert --json " + mesh.string() + " -o " + (dir / "box.vxp").string() + " --level 5");
+  const CommandResult run =
+      vxp_run("convert --json " + mesh.string() + " -o " + (dir / "box.vxp").string() + " --level 5");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto result = nlohmann::json::parse(run.out);
   EXPECT_GT(result["voxels"].get<std::uint64_t>(), 0u);
@@ -163,9 +165,9 @@ TEST(Cli, StageErrorsHaveTheirExitCodes) {
   EXPECT_EQ(vxp_run("convert " + mesh.string() + " -o " + (dir / "x.vxp").string() + " --level 4 --page-size 8x8x32")
                 .exit_code,
             1);
-  EXPECT_EQ(vxp_run("convert " + mesh.string() + " -o " + (dir / "x.vxp").string() + " --level 4 --page-size big")
-                .exit_code,
-            1);
+  EXPECT_EQ(
+      vxp_run("convert " + mesh.string() + " -o " + (dir / "x.vxp").string() + " --level 4 --page-size big").exit_code,
+      1);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.vxp"));
   // A missing input: bad input naming it.
   const CommandResult missing = vxp_run("build-svo " + (dir / "none.vdb").string() + " -o " + (dir / "x.vxp").string());

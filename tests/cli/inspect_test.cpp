@@ -107,8 +107,10 @@ TEST(Extract, PointsComeOutAsVoxelCentresWithNormalsAndColours) {
   const auto p = mesh.point(mesh.vertex_handle(0));
   EXPECT_FLOAT_EQ(p[0], 10 + 0.5f * c.x + 0.25f);
   EXPECT_FLOAT_EQ(p[2], 30 + 0.5f * c.z + 0.25f);
-  EXPECT_NEAR((mesh.normal(mesh.vertex_handle(0)) - OpenMesh::Vec3f(points[0].normal.x, points[0].normal.y,
-                                                                     points[0].normal.z)).norm(), 0.0f, 1e-3f);
+  EXPECT_NEAR(
+      (mesh.normal(mesh.vertex_handle(0)) - OpenMesh::Vec3f(points[0].normal.x, points[0].normal.y, points[0].normal.z))
+          .norm(),
+      0.0f, 1e-3f);
   EXPECT_EQ(mesh.color(mesh.vertex_handle(0))[0], points[0].srgba.r);
 }
 

@@ -55,9 +55,7 @@ TEST(Codec, GarbageIsNotAZstdFrame) {
   EXPECT_THROW(decode(pkg::Codec::zstd, garbage, 128, "x"), Error);
 }
 
-TEST(Codec, DracoCannotEncodeRawBytes) {
-  EXPECT_THROW(encode(pkg::Codec::draco, sample_bytes(10)), Error);
-}
+TEST(Codec, DracoCannotEncodeRawBytes) { EXPECT_THROW(encode(pkg::Codec::draco, sample_bytes(10)), Error); }
 
 TEST(Codec, ChecksumIsXxh3AndSeesEveryBit) {
   auto raw = sample_bytes(4096);

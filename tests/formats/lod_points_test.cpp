@@ -15,8 +15,8 @@ TEST(LodPoints, OctahedralNormalsStayWithinTheStatedBound) {
   std::mt19937 rng(1);
   std::normal_distribution<float> g;
   double worst = 0;
-  std::vector<glm::vec3> normals = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
-                                    {-0.0f, -0.0f, -1}, {1, 1, -1e-7f}};
+  std::vector<glm::vec3> normals = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},          {0, -1, 0},
+                                    {0, 0, 1}, {0, 0, -1}, {-0.0f, -0.0f, -1}, {1, 1, -1e-7f}};
   for (int i = 0; i < 200000; ++i) normals.push_back({g(rng), g(rng), g(rng)});
   for (auto n : normals) {
     n = glm::normalize(n);

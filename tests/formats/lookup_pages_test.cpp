@@ -65,8 +65,7 @@ TEST(LookupPages, ReadingOnePageTouchesOnlyThatPagesBytes) {
   // Zero every page's bytes except page 1's: page 1 must still read, the others must fail.
   auto bytes = test::read_file(path);
   for (std::size_t i = 0; i < entries.size(); ++i)
-    if (i != 1)
-      std::memset(bytes.data() + pages_offset + entries[i].offset, 0, entries[i].stored_size);
+    if (i != 1) std::memset(bytes.data() + pages_offset + entries[i].offset, 0, entries[i].stored_size);
   test::write_file(path, bytes);
   const PackageReader reader(path);
   const LookupPages lookup(reader, 5);

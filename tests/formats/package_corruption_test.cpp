@@ -186,8 +186,16 @@ TEST(PackageCorruption, TocEntriesPastTheEndOverlappingOrMisalignedAreRefused) {
       {"misaligned", [&](pkg::TocEntry& e, const auto&) { e.offset += 8; }},
       {"inside the header", [&](pkg::TocEntry& e, const auto&) { e.offset = 0; }},
       {"unknown codec", [&](pkg::TocEntry& e, const auto&) { e.codec = 9; }},
-      {"unknown required kind", [&](pkg::TocEntry& e, const auto&) { e.kind = 1000; e.flags |= pkg::kSectionRequired; }},
-      {"level 40", [&](pkg::TocEntry& e, const auto&) { e.kind = 3; e.level = 40; }},
+      {"unknown required kind",
+       [&](pkg::TocEntry& e, const auto&) {
+         e.kind = 1000;
+         e.flags |= pkg::kSectionRequired;
+       }},
+      {"level 40",
+       [&](pkg::TocEntry& e, const auto&) {
+         e.kind = 3;
+         e.level = 40;
+       }},
       {"zip bomb raw size", [&](pkg::TocEntry& e, const auto&) { e.raw_size = 1ull << 50; }},
   };
   for (const auto& c : cases) {

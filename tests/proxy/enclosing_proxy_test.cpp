@@ -97,6 +97,4 @@ TEST(EnclosingProxy, ATorusProxyKeepsTheHoleAndEnclosesEveryVoxelCorner) {
   EXPECT_LT(winding_number(proxy, {centre[0] * h - 1, centre[1] * h - 1, centre[2] * h - 1}), 0.5);
 }
 
-TEST(EnclosingProxy, NoPointsIsBadInput) {
-  EXPECT_THROW(build_enclosing_proxy({}, 5, {}), Error);
-}
+TEST(EnclosingProxy, NoPointsIsBadInput) { EXPECT_THROW(build_enclosing_proxy({}, 5, {}), Error); }

@@ -26,8 +26,9 @@ struct SamplePackageOptions {
   std::uint32_t page_size = 8;
   pkg::Codec codec = pkg::Codec::zstd;
 };
-// Writes a package (grid: a cube of side 8 with its minimum corner at (10, 20, 30)) with metadata, proxy (a cube), and for each level lod_points, page_directory and
-// lookup_pages built from sphere_points(). Returns the finest level's point count.
+// Writes a package (grid: a cube of side 8 with its minimum corner at (10, 20, 30)) with metadata, proxy (a cube), and
+// for each level lod_points, page_directory and lookup_pages built from sphere_points(). Returns the finest level's
+// point count.
 std::uint64_t write_sphere_package(const std::filesystem::path& path, const SamplePackageOptions& options = {});
 
 // The bytes of a string (section payloads in tests).

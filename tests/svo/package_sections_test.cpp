@@ -18,9 +18,7 @@ using namespace vxp;
 
 namespace {
 
-SparseVoxelOctree sphere_octree(std::uint32_t level) {
-  return build_svo(test::sphere_voxels(level), level);
-}
+SparseVoxelOctree sphere_octree(std::uint32_t level) { return build_svo(test::sphere_voxels(level), level); }
 
 std::filesystem::path write_octree_package(const std::filesystem::path& path, const SparseVoxelOctree& svo,
                                            const LookupOptions& lookup) {
@@ -115,7 +113,8 @@ INSTANTIATE_TEST_SUITE_P(PageShapes, BakeLookup,
 
 TEST(BakeLookup, CoarseOccupancyMarksExactlyTheNonEmptyBlocks) {
   const SparseVoxelOctree svo = sphere_octree(6);
-  const auto path = write_octree_package(test::scratch_dir() / "s.vxp", svo, {.page_size = {16, 16, 16}, .block_size = 4});
+  const auto path =
+      write_octree_package(test::scratch_dir() / "s.vxp", svo, {.page_size = {16, 16, 16}, .block_size = 4});
   const PackageReader reader(path);
   const LookupPages lookup(reader, 6);
   const auto raw = reader.read(*reader.find(pkg::SectionKind::coarse_occupancy, 6));

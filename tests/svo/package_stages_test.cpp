@@ -72,8 +72,7 @@ TEST(PackageStages, ARerunReplacesOnlyItsOwnSections) {
   EXPECT_EQ(LookupPages(reader, 6).header().page_size[2], 16u);
   EXPECT_EQ(LookupPages(reader, 6).header().page_size[0], 32u);
   EXPECT_GT(verify_package(reader), 0u);
-  EXPECT_EQ(read_metadata(reader).stages["bake-lookup"]["parameters"]["page_size"],
-            (nlohmann::json{32, 32, 16}));
+  EXPECT_EQ(read_metadata(reader).stages["bake-lookup"]["parameters"]["page_size"], (nlohmann::json{32, 32, 16}));
 }
 
 TEST(PackageStages, AStageRefusesAPackageOfAnotherGrid) {

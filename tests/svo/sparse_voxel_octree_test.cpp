@@ -28,7 +28,8 @@ TEST(SparseVoxelOctree, EachLevelIsTheOrReductionOfTheNextAndCountsMatchBruteFor
   // Brute force: the cells of each level are the finest cells shifted right.
   for (std::uint32_t level = 0; level <= L; ++level) {
     std::set<Cell> expected;
-    for (const auto& v : voxels) expected.insert({v.cell.x >> (L - level), v.cell.y >> (L - level), v.cell.z >> (L - level)});
+    for (const auto& v : voxels)
+      expected.insert({v.cell.x >> (L - level), v.cell.y >> (L - level), v.cell.z >> (L - level)});
     std::set<Cell> actual;
     for (auto code : svo.levels[level].codes) {
       const auto c = morton_decode(code);

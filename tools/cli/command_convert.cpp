@@ -29,7 +29,9 @@ void add_convert_command(CLI::App& app, const GlobalOptions& global) {
       "convert", "Mesh to .vxp package: voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy");
   sub->add_option("input", o->input, "Mesh: .obj .ply .stl .off .gltf .glb")->required();
   sub->add_option("-o,--output", o->output, "The package to write (.vxp)")->required();
-  sub->add_option("--level", o->level, "Finest level L: 2^L voxels along the longest side")->required()->check(CLI::Range(1, 16));
+  sub->add_option("--level", o->level, "Finest level L: 2^L voxels along the longest side")
+      ->required()
+      ->check(CLI::Range(1, 16));
   sub->add_option("--texture", o->texture, "Base-colour texture for a mesh whose file names none");
   sub->add_option("--codec", o->codec, "Codec of the point sections")->check(CLI::IsMember({"none", "zstd"}));
   add_page_size_options(*sub, o->page_size, o->block_size);
@@ -98,7 +100,8 @@ void add_convert_command(CLI::App& app, const GlobalOptions& global) {
       for (const auto& s : stages)
         std::fprintf(stderr, "  %-20s %8.2f s   peak RSS %7.0f MiB\n", s["stage"].get<std::string>().c_str(),
                      s["seconds"].get<double>(), s["peak_rss_bytes_after"].get<double>() / 1048576.0);
-      std::fprintf(stderr, "converted %s: %llu voxels at level %u, %.2f MiB (%.2f bytes per finest voxel) in %.2f s: %s\n",
+      std::fprintf(stderr,
+                   "converted %s: %llu voxels at level %u, %.2f MiB (%.2f bytes per finest voxel) in %.2f s: %s\n",
                    o->input.c_str(), static_cast<unsigned long long>(voxels), o->level, reader.file_size() / 1048576.0,
                    result["bytes_per_finest_voxel"].get<double>(), result["seconds"].get<double>(), o->output.c_str());
     }

@@ -24,8 +24,9 @@ void report(const GlobalOptions& global, nlohmann::json result, std::chrono::ste
   } else if (!global.quiet) {
     std::uint64_t bytes = 0;
     for (auto& [label, size] : result["sections"].items()) bytes += size.get<std::uint64_t>();
-    std::fprintf(stderr, "%s: wrote %zu sections (%.2f MiB) in %.2f s: %s\n", result["stage"].get<std::string>().c_str(),
-                 result["sections"].size(), bytes / 1048576.0, result["seconds"].get<double>(), package.c_str());
+    std::fprintf(stderr, "%s: wrote %zu sections (%.2f MiB) in %.2f s: %s\n",
+                 result["stage"].get<std::string>().c_str(), result["sections"].size(), bytes / 1048576.0,
+                 result["seconds"].get<double>(), package.c_str());
   }
 }
 
@@ -58,9 +59,10 @@ void add_extract_lod_points_command(CLI::App& app, const GlobalOptions& global) 
   sub->callback([o, &global] {
     const auto start = std::chrono::steady_clock::now();
     const VoxelGridSet grids = read_voxel_vdb(o->input);
-    report(global,
-           run_extract_lod_points(octree_of(grids), package_metadata(grids), *pkg::codec_from_name(o->codec), o->package),
-           start, o->package);
+    report(
+        global,
+        run_extract_lod_points(octree_of(grids), package_metadata(grids), *pkg::codec_from_name(o->codec), o->package),
+        start, o->package);
   });
 }
 

@@ -25,7 +25,8 @@ void write_atomically(const std::filesystem::path& target,
   file += extension;
   std::string name = (folder / file).string();
   const int fd = ::mkstemps(name.data(), static_cast<int>(extension.size()));
-  if (fd < 0) throw_environment(target, std::string("cannot create a temporary file in its folder: ") + std::strerror(errno));
+  if (fd < 0)
+    throw_environment(target, std::string("cannot create a temporary file in its folder: ") + std::strerror(errno));
   const mode_t mask = ::umask(0);
   ::umask(mask);
   ::fchmod(fd, 0666 & ~mask);

@@ -22,7 +22,8 @@ Progress& Progress::silent() {
 void Progress::advance(std::uint64_t amount) {
   done_.fetch_add(amount, std::memory_order_relaxed);
   if (!enabled_) return;
-  const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start_).count();
+  const auto now =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start_).count();
   auto next = next_draw_ns_.load(std::memory_order_relaxed);
   if (now < next || !next_draw_ns_.compare_exchange_strong(next, now + 100'000'000)) return;
   draw(false);

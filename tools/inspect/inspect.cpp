@@ -105,7 +105,8 @@ std::string format_inspection(const json& summary) {
      << human_bytes(summary["file_bytes"].get<double>()) << ", " << summary["sections"].size() << " sections";
   if (summary.contains("bytes_per_finest_voxel")) {
     char bpv[64];
-    std::snprintf(bpv, sizeof bpv, ", %.2f bytes per finest-level voxel", summary["bytes_per_finest_voxel"].get<double>());
+    std::snprintf(bpv, sizeof bpv, ", %.2f bytes per finest-level voxel",
+                  summary["bytes_per_finest_voxel"].get<double>());
     os << bpv;
   }
   os << "\n";
@@ -124,11 +125,11 @@ std::string format_inspection(const json& summary) {
                 "ratio", "items");
   os << line;
   for (const auto& s : summary["sections"]) {
-    std::snprintf(line, sizeof line, "  %-22s %5s %12s %12s %6s %6.2fx %12" PRIu64 "\n",
-                  s["kind"].get<std::string>().c_str(),
-                  s.contains("level") ? std::to_string(s["level"].get<std::uint32_t>()).c_str() : "-",
-                  human_bytes(s["raw_bytes"].get<double>()).c_str(), human_bytes(s["stored_bytes"].get<double>()).c_str(),
-                  s["codec"].get<std::string>().c_str(), s["ratio"].get<double>(), s["items"].get<std::uint64_t>());
+    std::snprintf(
+        line, sizeof line, "  %-22s %5s %12s %12s %6s %6.2fx %12" PRIu64 "\n", s["kind"].get<std::string>().c_str(),
+        s.contains("level") ? std::to_string(s["level"].get<std::uint32_t>()).c_str() : "-",
+        human_bytes(s["raw_bytes"].get<double>()).c_str(), human_bytes(s["stored_bytes"].get<double>()).c_str(),
+        s["codec"].get<std::string>().c_str(), s["ratio"].get<double>(), s["items"].get<std::uint64_t>());
     os << line;
   }
   if (!summary["levels"].empty()) {
@@ -173,7 +174,8 @@ std::uint64_t verify_svo_nodes(const PackageReader& reader) {
           throw Error(ErrorKind::bad_input, where + ": node " + std::to_string(i) + " has no child");
         children += std::popcount(static_cast<unsigned>(masks[i]));
       }
-      if (const SectionInfo* next = reader.find(pkg::SectionKind::svo_nodes, level + 1); next && next->item_count != children)
+      if (const SectionInfo* next = reader.find(pkg::SectionKind::svo_nodes, level + 1);
+          next && next->item_count != children)
         throw Error(ErrorKind::bad_input, where + ": the nodes name " + std::to_string(children) + " children, level " +
                                               std::to_string(level + 1) + " has " + std::to_string(next->item_count));
       checks += masks.size();
@@ -241,8 +243,8 @@ std::uint64_t verify_coarse_occupancy(const PackageReader& reader, std::uint32_t
             expected[b / 64] |= 1ull << (b % 64);
           }
     if (std::memcmp(expected.data(), raw.data() + 16 + p * words * 8, words * 8) != 0)
-      throw Error(ErrorKind::bad_input, where + ": block bits of page " + std::to_string(p) +
-                                            " do not match its cells");
+      throw Error(ErrorKind::bad_input,
+                  where + ": block bits of page " + std::to_string(p) + " do not match its cells");
   }
   return count;
 }
@@ -290,7 +292,8 @@ std::uint64_t verify_package(const PackageReader& reader) {
                                               std::to_string(cells) + "^3 grid");
       const std::uint64_t key = morton_code(p.x, p.y, p.z);
       if (i > 0 && key <= previous)
-        throw Error(ErrorKind::bad_input, where + ": point " + std::to_string(i) + " breaks Morton order (or repeats a cell)");
+        throw Error(ErrorKind::bad_input,
+                    where + ": point " + std::to_string(i) + " breaks Morton order (or repeats a cell)");
       previous = key;
     }
     checks += points.size();
@@ -313,21 +316,21 @@ std::uint64_t verify_package(const PackageReader& reader) {
             const std::uint32_t cx = entry.page[0] * size[0] + x, cy = entry.page[1] * size[1] + y,
                                 cz = entry.page[2] * size[2] + z;
             if (id >= points.size())
-              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " + std::to_string(cy) +
-                                                    ", " + std::to_string(cz) + ") names point " + std::to_string(id) +
-                                                    " of " + std::to_string(points.size()));
+              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " +
+                                                    std::to_string(cy) + ", " + std::to_string(cz) + ") names point " +
+                                                    std::to_string(id) + " of " + std::to_string(points.size()));
             if (id < entry.first_point || id >= entry.first_point + entry.point_count)
-              throw Error(ErrorKind::bad_input, page_where + ": point " + std::to_string(id) +
-                                                    " lies outside the page's point range");
+              throw Error(ErrorKind::bad_input,
+                          page_where + ": point " + std::to_string(id) + " lies outside the page's point range");
             const auto& p = points[id];
             if (p.x != cx || p.y != cy || p.z != cz)
-              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " + std::to_string(cy) +
-                                                    ", " + std::to_string(cz) + ") names point " + std::to_string(id) +
-                                                    " which lies in another cell");
+              throw Error(ErrorKind::bad_input, page_where + ": cell (" + std::to_string(cx) + ", " +
+                                                    std::to_string(cy) + ", " + std::to_string(cz) + ") names point " +
+                                                    std::to_string(id) + " which lies in another cell");
           }
       if (filled != entry.point_count)
-        throw Error(ErrorKind::bad_input, page_where + ": " + std::to_string(filled) + " non-empty cells, directory says " +
-                                              std::to_string(entry.point_count));
+        throw Error(ErrorKind::bad_input, page_where + ": " + std::to_string(filled) +
+                                              " non-empty cells, directory says " + std::to_string(entry.point_count));
       mapped += filled;
       checks += page.size();
     }
@@ -368,7 +371,8 @@ void extract_proxy(const PackageReader& reader, const Metadata& metadata, const 
 void extract_points(const PackageReader& reader, const Metadata& metadata, std::uint32_t level,
                     const std::filesystem::path& output) {
   const auto* section = reader.find(pkg::SectionKind::lod_points, level);
-  if (!section) throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
+  if (!section)
+    throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
   if (level > metadata.grid.finest_level)
     throw_bad_input(reader.path(), section->label(),
                     "level is finer than the grid's finest level " + std::to_string(metadata.grid.finest_level));
@@ -384,13 +388,15 @@ void extract_points(const PackageReader& reader, const Metadata& metadata, std::
     if (r.x >= cells || r.y >= cells || r.z >= cells)
       throw_bad_input(reader.path(), section->label(), "a point lies outside the level's grid");
     const Point p = decode_point(r);
-    const auto o = metadata.grid.voxel_to_object({(p.cell.x + 0.5) * scale, (p.cell.y + 0.5) * scale, (p.cell.z + 0.5) * scale});
+    const auto o =
+        metadata.grid.voxel_to_object({(p.cell.x + 0.5) * scale, (p.cell.y + 0.5) * scale, (p.cell.z + 0.5) * scale});
     auto v = mesh.add_vertex(ExportMesh::Point(float(o[0]), float(o[1]), float(o[2])));
     mesh.set_normal(v, ExportMesh::Normal(p.normal.x, p.normal.y, p.normal.z));
     mesh.set_color(v, ExportMesh::Color(p.srgba.r, p.srgba.g, p.srgba.b));
   }
-  write_mesh_file(mesh, output,
-                  OpenMesh::IO::Options::Binary | OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexColor);
+  write_mesh_file(
+      mesh, output,
+      OpenMesh::IO::Options::Binary | OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexColor);
 }
 
 }  // namespace
@@ -407,7 +413,8 @@ void extract_section(const PackageReader& reader, const std::string& what, const
     });
   } else if (what == "proxy") {
     const auto ext = output.extension();
-    if (ext != ".obj" && ext != ".ply") throw Error(ErrorKind::usage, output.string() + ": the proxy is written as .obj or .ply");
+    if (ext != ".obj" && ext != ".ply")
+      throw Error(ErrorKind::usage, output.string() + ": the proxy is written as .obj or .ply");
     extract_proxy(reader, metadata, output);
   } else if (what.rfind("points:", 0) == 0) {
     const std::string level_text = what.substr(7);

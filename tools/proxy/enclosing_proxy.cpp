@@ -1,14 +1,14 @@
 #include "enclosing_proxy.h"
 
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/TopologyToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
 #include <algorithm>
 #include <atomic>
@@ -124,7 +124,7 @@ ProxyMesh mesh_occupancy(const Occupancy& o, std::uint32_t margin) {
   auto accessor = mask->getAccessor();
   for (const auto& c : o.list) accessor.setValueOn(openvdb::Coord(int(c.x), int(c.y), int(c.z)));
   const auto sdf = openvdb::tools::topologyToLevelSet(*mask, /*halfWidth=*/3, /*closingSteps=*/0,
-                                                       /*dilation=*/static_cast<int>(margin));
+                                                      /*dilation=*/static_cast<int>(margin));
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
@@ -243,8 +243,8 @@ double signed_volume(const ProxyMesh& mesh) {
     const auto& a = mesh.positions[t[0]];
     const auto& b = mesh.positions[t[1]];
     const auto& c = mesh.positions[t[2]];
-    volume += glm::dot(glm::dvec3(a[0], a[1], a[2]),
-                       glm::cross(glm::dvec3(b[0], b[1], b[2]), glm::dvec3(c[0], c[1], c[2])));
+    volume +=
+        glm::dot(glm::dvec3(a[0], a[1], a[2]), glm::cross(glm::dvec3(b[0], b[1], b[2]), glm::dvec3(c[0], c[1], c[2])));
   }
   return volume / 6.0;
 }
@@ -282,8 +282,8 @@ ProxyMesh build_enclosing_proxy(std::span<const PointRecord> points, std::uint32
     }
     return best;
   }
-  throw Error(ErrorKind::environment, "could not build an enclosing proxy (margin up to " +
-                                          std::to_string(options.margin + 3) + " cells)");
+  throw Error(ErrorKind::environment,
+              "could not build an enclosing proxy (margin up to " + std::to_string(options.margin + 3) + " cells)");
 }
 
 }  // namespace vxp

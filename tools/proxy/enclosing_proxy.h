@@ -3,14 +3,14 @@
 // the proxy first (a proxy that cuts into the object is what gave the paper its edge artifacts).
 //
 // How: the occupancy at a coarse proxy level c (every finest voxel lies in an occupied level-c cell), with
-// the cells enclosed by it filled (so the proxy is one solid without an inner cavity surface), is dilated by `margin` cells and turned into a level set (OpenVDB topologyToLevelSet), meshed adaptively
-// (volumeToMesh), triangulated and decimated to about `target_triangles` with OpenMesh's Decimater
-// (quadric error, bounded by a Hausdorff tolerance of half a cell). Enclosure is then checked exactly
-// rather than trusted: no proxy triangle may meet an occupied level-c cell (separating axis test on the
-// closed cell), so each connected set of occupied cells is wholly inside or outside, and one cell centre
-// per set must have winding number 1.
-// If decimation broke enclosure, a gentler decimation is tried, then none; if even the undecimated mesh
-// fails, the margin grows. The result may reach up to margin + 1 cells beyond [-1, 1]^3.
+// the cells enclosed by it filled (so the proxy is one solid without an inner cavity surface), is dilated by `margin`
+// cells and turned into a level set (OpenVDB topologyToLevelSet), meshed adaptively (volumeToMesh), triangulated and
+// decimated to about `target_triangles` with OpenMesh's Decimater (quadric error, bounded by a Hausdorff tolerance of
+// half a cell). Enclosure is then checked exactly rather than trusted: no proxy triangle may meet an occupied level-c
+// cell (separating axis test on the closed cell), so each connected set of occupied cells is wholly inside or outside,
+// and one cell centre per set must have winding number 1. If decimation broke enclosure, a gentler decimation is tried,
+// then none; if even the undecimated mesh fails, the margin grows. The result may reach up to margin + 1 cells beyond
+// [-1, 1]^3.
 #pragma once
 
 #include <cstdint>
@@ -23,9 +23,9 @@
 namespace vxp {
 
 struct ProxyOptions {
-  std::uint32_t proxy_level = 6;           // occupancy level c (clamped to the points' level)
-  std::uint32_t target_triangles = 2000;   // decimation target (0: no decimation)
-  std::uint32_t margin = 1;                // dilation in level-c cells before meshing
+  std::uint32_t proxy_level = 6;          // occupancy level c (clamped to the points' level)
+  std::uint32_t target_triangles = 2000;  // decimation target (0: no decimation)
+  std::uint32_t margin = 1;               // dilation in level-c cells before meshing
 };
 
 struct ProxyReport {
@@ -33,8 +33,8 @@ struct ProxyReport {
   std::uint32_t margin = 0;
   std::uint64_t triangles_before_decimation = 0;
   std::uint64_t triangles = 0;
-  double volume = 0;         // enclosed volume, normalized units
-  bool decimated = false;    // false when decimation had to be given up to keep enclosure
+  double volume = 0;       // enclosed volume, normalized units
+  bool decimated = false;  // false when decimation had to be given up to keep enclosure
 };
 
 // Builds the proxy from the points of level `level` (cells in Morton order, as in lod_points).

@@ -28,8 +28,9 @@ void update_package(const std::filesystem::path& package, Metadata metadata,
     const Metadata old = read_metadata(*existing);
     if (old.grid.finest_level != metadata.grid.finest_level || old.grid.origin != metadata.grid.origin ||
         old.grid.voxel_size != metadata.grid.voxel_size)
-      throw_bad_input(package, "metadata", "the package was made from another voxel grid (level, origin or voxel size "
-                                           "differ); write to a new package");
+      throw_bad_input(package, "metadata",
+                      "the package was made from another voxel grid (level, origin or voxel size "
+                      "differ); write to a new package");
     for (auto& [stage, record] : old.stages.items())
       if (!metadata.stages.contains(stage)) metadata.stages[stage] = record;
   }
@@ -85,7 +86,9 @@ Metadata package_metadata(const VoxelGridSet& grids) {
   return m;
 }
 
-SparseVoxelOctree octree_of(const VoxelGridSet& grids) { return build_svo(finest_voxels(grids), grids.grid.finest_level); }
+SparseVoxelOctree octree_of(const VoxelGridSet& grids) {
+  return build_svo(finest_voxels(grids), grids.grid.finest_level);
+}
 
 nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, const std::filesystem::path& package) {
   metadata.stages["build-svo"] = {{"version", VXP_VERSION_STRING}, {"parameters", {{"codec", "zstd"}}}};
@@ -121,10 +124,11 @@ nlohmann::json run_bake_lookup(const std::filesystem::path& package, const Looku
       levels[level].assign(records.begin(), records.end());
     }
   }
-  metadata.stages["bake-lookup"] = {
-      {"version", VXP_VERSION_STRING},
-      {"parameters",
-       {{"page_size", options.page_size}, {"block_size", options.block_size}, {"codec", pkg::codec_name(options.codec)}}}};
+  metadata.stages["bake-lookup"] = {{"version", VXP_VERSION_STRING},
+                                    {"parameters",
+                                     {{"page_size", options.page_size},
+                                      {"block_size", options.block_size},
+                                      {"codec", pkg::codec_name(options.codec)}}}};
   update_package(package, metadata, owned, [&](PackageWriter& w) {
     for (std::uint32_t level = 0; level < levels.size(); ++level)
       if (!levels[level].empty()) write_lookup_level(w, level, levels[level], options);
@@ -150,7 +154,8 @@ nlohmann::json proxy_record(const ProxyOptions& options, const ProxyReport& repo
 }
 
 void write_proxy(PackageWriter& writer, const ProxyMesh& proxy) {
-  writer.add(pkg::SectionKind::proxy_mesh, pkg::kNoLevel, encode_proxy_mesh(proxy), {.item_count = proxy.triangles.size()});
+  writer.add(pkg::SectionKind::proxy_mesh, pkg::kNoLevel, encode_proxy_mesh(proxy),
+             {.item_count = proxy.triangles.size()});
 }
 
 }  // namespace
@@ -163,7 +168,8 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
     const PackageReader reader(package);
     metadata = read_metadata(reader);
     const auto levels = reader.levels(pkg::SectionKind::lod_points);
-    if (levels.empty()) throw_bad_input(package, "lod_points", "the package has no points to enclose (run extract-lod-points first)");
+    if (levels.empty())
+      throw_bad_input(package, "lod_points", "the package has no points to enclose (run extract-lod-points first)");
     // The proxy level, or the finest level the package has below it.
     std::uint32_t level = levels.front();
     for (auto l : levels)

@@ -42,7 +42,8 @@ glm::u32vec3 morton_decode(std::uint64_t code) {
 
 SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t finest_level) {
   if (finest_level > pkg::kMaxLevel)
-    throw Error(ErrorKind::usage, "level " + std::to_string(finest_level) + " is above " + std::to_string(pkg::kMaxLevel));
+    throw Error(ErrorKind::usage,
+                "level " + std::to_string(finest_level) + " is above " + std::to_string(pkg::kMaxLevel));
   SparseVoxelOctree svo;
   svo.finest_level = finest_level;
   svo.levels.resize(finest_level + 1);

@@ -27,7 +27,7 @@ struct FinestVoxel {
   glm::u32vec3 cell{0};       // 0 .. 2^L - 1
   glm::vec3 normal{0, 0, 1};  // unit
   glm::vec2 uv{0};
-  glm::vec3 albedo{1};        // linear RGB
+  glm::vec3 albedo{1};  // linear RGB
   std::uint16_t material = 0;
 };
 

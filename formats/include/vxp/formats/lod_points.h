@@ -15,11 +15,11 @@ namespace vxp {
 
 // On disk (SPEC.md, "lod_points"). Points of a level are in Morton order of their cell.
 struct PointRecord {
-  std::uint16_t x, y, z;    // cell at this level, 0 .. 2^level - 1
-  std::uint16_t material;   // index into the materials section
-  std::uint32_t normal;     // octahedral unit normal, two snorm16 (x low, y high)
-  std::uint32_t uv;         // two unorm16 (u low, v high); u, v in [0, 1] after wrapping
-  std::uint32_t srgba;      // base colour RGBA8, sRGB-encoded, R in the low byte
+  std::uint16_t x, y, z;   // cell at this level, 0 .. 2^level - 1
+  std::uint16_t material;  // index into the materials section
+  std::uint32_t normal;    // octahedral unit normal, two snorm16 (x low, y high)
+  std::uint32_t uv;        // two unorm16 (u low, v high); u, v in [0, 1] after wrapping
+  std::uint32_t srgba;     // base colour RGBA8, sRGB-encoded, R in the low byte
 };
 static_assert(sizeof(PointRecord) == 20);
 

@@ -22,23 +22,23 @@ inline constexpr std::uint32_t kEmptyCell = 0xFFFFFFFFu;
 
 // Page directory header (32 bytes) and entries (64 bytes each), as on disk (SPEC.md, "page_directory").
 struct PageDirectoryHeader {
-  std::uint32_t page_size[3];   // cells per page along x, y, z; each a power of two
-  std::uint32_t cell_format;    // 1: u32 point id, kEmptyCell for empty
-  std::uint32_t grid_cells;     // cells per axis at this level (2^level)
+  std::uint32_t page_size[3];  // cells per page along x, y, z; each a power of two
+  std::uint32_t cell_format;   // 1: u32 point id, kEmptyCell for empty
+  std::uint32_t grid_cells;    // cells per axis at this level (2^level)
   std::uint32_t reserved;
   std::uint64_t page_count;
 };
 static_assert(sizeof(PageDirectoryHeader) == 32);
 
 struct PageEntry {
-  std::uint32_t page[3];        // page coordinate (cell / page_size)
-  std::uint32_t codec;          // pkg::Codec of this page's bytes
-  std::uint64_t offset;         // from the start of the lookup_pages section
+  std::uint32_t page[3];  // page coordinate (cell / page_size)
+  std::uint32_t codec;    // pkg::Codec of this page's bytes
+  std::uint64_t offset;   // from the start of the lookup_pages section
   std::uint32_t stored_size;
-  std::uint32_t raw_size;       // page_size[0] * page_size[1] * page_size[2] * 4
-  std::uint64_t checksum;       // XXH3-64 of the stored bytes
-  std::uint64_t first_point;    // the page's points are [first_point, first_point + point_count)
-  std::uint32_t point_count;    // non-empty cells in the page
+  std::uint32_t raw_size;     // page_size[0] * page_size[1] * page_size[2] * 4
+  std::uint64_t checksum;     // XXH3-64 of the stored bytes
+  std::uint64_t first_point;  // the page's points are [first_point, first_point + point_count)
+  std::uint32_t point_count;  // non-empty cells in the page
   std::uint32_t reserved0;
   std::uint64_t reserved1;
 };

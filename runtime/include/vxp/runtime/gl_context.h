@@ -7,10 +7,10 @@
 namespace vxp {
 
 struct GlContextInfo {
-  std::string platform;  // "device" or "surfaceless"
-  std::string vendor;    // GL_VENDOR
-  std::string renderer;  // GL_RENDERER
-  std::string version;   // GL_VERSION
+  std::string platform;          // "device" or "surfaceless"
+  std::string vendor;            // GL_VENDOR
+  std::string renderer;          // GL_RENDERER
+  std::string version;           // GL_VERSION
   bool sparse_texture = false;   // GL_ARB_sparse_texture
   bool sparse_texture2 = false;  // GL_EXT_sparse_texture2
 };

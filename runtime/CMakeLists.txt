@@ -1,9 +1,15 @@
 # vxp_runtime: loads packages and renders them with OpenGL 4.5 (headless through EGL).
 add_library(vxp_runtime STATIC
+  src/camera.cpp
   src/gl_context.cpp
   src/gl_check.cpp
+  src/gpu_lookup_table.cpp
   src/gpu_point_cloud.cpp
-  src/shader_program.cpp)
+  src/gpu_svo.cpp
+  src/mesh_object.cpp
+  src/renderer.cpp
+  src/shader_program.cpp
+  src/voxel_object.cpp)
 add_library(vxp::runtime ALIAS vxp_runtime)
 set_target_properties(vxp_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(vxp_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

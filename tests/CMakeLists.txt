@@ -19,7 +19,8 @@ vxp_add_test(formats_tests LABEL formats
           formats/hostile_input_test.cpp
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
-  SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp LIBS vxp_runtime)
+  SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
+  LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
 vxp_add_test(svo_tests LABEL tools
@@ -28,6 +29,12 @@ vxp_add_test(svo_tests LABEL tools
   LIBS vxp_package_stages vxp_inspect)
 vxp_add_test(proxy_tests LABEL tools
   SOURCES proxy/enclosing_proxy_test.cpp voxelize/analytic_meshes.cpp LIBS vxp_proxy vxp_package_stages)
+vxp_add_test(render_tests LABEL render
+  SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
+          render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
+          voxelize/analytic_meshes.cpp
+  LIBS vxp_render_tools vxp_package_stages vxp_mesh_import)
+target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

@@ -14,6 +14,7 @@ add_subdirectory(mesh_import)
 add_subdirectory(voxelize)
 add_subdirectory(svo)
 add_subdirectory(proxy)
+add_subdirectory(render)
 
 add_executable(vxp
   cli/main.cpp
@@ -21,9 +22,10 @@ add_executable(vxp
   cli/command_voxelize.cpp
   cli/command_convert.cpp
   cli/command_package_stages.cpp
+  cli/command_render.cpp
   cli/stage_options.cpp
   cli/command_pending.cpp)
-target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_tool_common CLI11::CLI11 vxp_warnings)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_tool_common CLI11::CLI11 vxp_warnings)
 install(TARGETS vxp)
 
 # OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour

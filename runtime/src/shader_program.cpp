@@ -51,14 +51,20 @@ GLenum stage_of(const std::string& file) {
 
 std::string shader_source(std::string_view name) { return resolve_includes(name, 0); }
 
-ShaderProgram::ShaderProgram(const std::vector<std::string>& stage_files) {
+ShaderProgram::ShaderProgram(const std::vector<std::string>& stage_files, const std::vector<std::string>& defines) {
   program_ = glCreateProgram();
   std::vector<GLuint> shaders;
   auto cleanup = [&] {
     for (GLuint s : shaders) glDeleteShader(s);
   };
   for (const auto& file : stage_files) {
-    const std::string source = shader_source(file);
+    std::string source = shader_source(file);
+    if (!defines.empty()) {
+      std::string lines;
+      for (const auto& define : defines) lines += "#define " + define + "\n";
+      const auto version_end = source.find('\n');
+      source.insert(version_end == std::string::npos ? source.size() : version_end + 1, lines);
+    }
     GLuint shader = glCreateShader(stage_of(file));
     shaders.push_back(shader);
     const char* text = source.c_str();

@@ -17,9 +17,6 @@ CLI::App* add_pending_command(CLI::App& app, const char* name, const char* descr
   return sub;
 }
 
-void add_render_command(CLI::App& app, const GlobalOptions&) {
-  add_pending_command(app, "render", "Render a package headless (EGL) to PNG/EXR", "issue 5");
-}
 void add_bench_command(CLI::App& app, const GlobalOptions&) {
   add_pending_command(app, "bench", "Measure run time against error", "issue 6");
 }

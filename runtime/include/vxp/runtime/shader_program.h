@@ -17,7 +17,8 @@ class ShaderProgram {
  public:
   // Compiles and links the named stages, e.g. {"points_decode.comp"}; the stage is taken from the
   // extension (.vert .geom .frag .comp). Throws vxp::Error (environment) with the driver's log.
-  explicit ShaderProgram(const std::vector<std::string>& stage_files);
+  // `defines` (e.g. {"LOOKUP_SPARSE"}) are #defined in every stage, right after its #version line.
+  explicit ShaderProgram(const std::vector<std::string>& stage_files, const std::vector<std::string>& defines = {});
   ~ShaderProgram();
   ShaderProgram(ShaderProgram&& other) noexcept;
   ShaderProgram(const ShaderProgram&) = delete;

@@ -1,0 +1,61 @@
+// The camera of a frame and the matrices every pass uses, computed on the CPU in double precision.
+//
+// World coordinates may be large (an object 1e5 units from the origin); floats near 1e5 have a spacing of
+// ~0.008, coarser than a voxel. So the GPU never sees a world position: every matrix is camera-relative
+// (the eye is the origin of view space) and composed with the object's model matrix in double before it
+// is rounded to float. An object then renders the same wherever it is, given the same relative camera.
+#pragma once
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+#include <string>
+
+namespace vxp {
+
+struct Camera {
+  glm::dvec3 eye{0, 0, 3};
+  glm::dvec3 target{0, 0, 0};
+  glm::dvec3 up{0, 1, 0};
+  double fov_y_degrees = 40;  // vertical field of view
+};
+
+// A bounding sphere in world coordinates.
+struct Sphere {
+  glm::dvec3 centre{0};
+  double radius = 1;
+};
+
+// A camera on a sphere around `around`: yaw about +Y (0 looks along -Z, from +Z), pitch up from the XZ plane,
+// at `distance_radii` bounding radii from the centre, or, when 0, at the distance where the sphere just fits
+// the vertical field of view with a 5% margin. Pitch ±90 looks straight down or up (up becomes -Z / +Z).
+Camera orbit_camera(const Sphere& around, double yaw_degrees, double pitch_degrees, double distance_radii = 0,
+                    double fov_y_degrees = 40);
+
+// Parses "orbit:YAW,PITCH[,DIST]" (degrees, bounding radii). Throws vxp::Error (usage) naming the text.
+Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_degrees);
+
+// Near and far planes that enclose `scene` as tightly as depth precision allows; the camera may be inside.
+struct DepthRange {
+  double near_plane = 0.01;
+  double far_plane = 100;
+};
+DepthRange depth_range_for(const Camera& camera, const Sphere& scene);
+
+// The matrices of one object in one frame. `model` maps the object's own coordinates (normalized [-1,1]^3
+// for a voxel object) to world coordinates.
+struct ObjectMatrices {
+  glm::mat4 model_view;      // object -> camera-relative view space
+  glm::mat4 projection;      // view -> clip
+  glm::mat4 clip_to_object;  // inverse(projection * model_view), computed in double
+  glm::mat3 normal_to_view;  // inverse transpose of model_view's upper 3x3
+  glm::vec3 camera_object;   // the eye in object coordinates
+  float ray_t_near = 0;      // along eye -> far-plane rays: near_plane / far_plane
+};
+
+ObjectMatrices object_matrices(const Camera& camera, const DepthRange& depth, double aspect, const glm::dmat4& model);
+
+// The camera-relative view matrix (rotation only, eye at the origin) and the projection, in double.
+glm::dmat4 view_rotation(const Camera& camera);
+glm::dmat4 projection_matrix(const Camera& camera, const DepthRange& depth, double aspect);
+
+}  // namespace vxp

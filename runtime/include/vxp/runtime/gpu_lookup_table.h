@@ -1,0 +1,72 @@
+// The lookup table of one level on the GPU (paper 4.1, 5.1.2; DESIGN.md "Lookup tables on the GPU"), behind
+// one C++ interface and one shader interface (shaders/lookup.glsl) for both back ends:
+//   sparse: an R32UI 3D texture of the whole level with GL_ARB_sparse_texture, committing only the driver
+//           pages (of the size the driver reports) that hold a non-empty package page;
+//   paged:  a page table (a texel per page: brick-pool slot + 1, or 0) and a 3D brick pool of the stored
+//           pages; the only back end on drivers without sparse textures (Mesa's llvmpipe).
+// Both also get a page table for skipping empty pages and a bit per block of 4^3 cells of each stored page
+// for skipping empty blocks, and both upload only the stored (non-empty) pages.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vxp {
+
+class PackageReader;
+class ShaderProgram;
+
+enum class LookupBackend { automatic, sparse, paged };
+const char* to_string(LookupBackend backend);
+// "auto", "sparse" or "paged"; throws vxp::Error (usage) otherwise.
+LookupBackend parse_lookup_backend(const std::string& text);
+
+class GpuLookupTable {
+ public:
+  // Reads the page directory and every stored page of `level` (each page's checksum verified) and uploads
+  // them; `automatic` picks sparse where the context has GL_ARB_sparse_texture. Needs a current GL 4.5
+  // context. Throws vxp::Error: bad_input for a missing or damaged section, environment when the driver
+  // cannot hold the table (sparse asked for without the extension, a texture larger than the driver allows).
+  GpuLookupTable(const PackageReader& reader, std::uint32_t level, LookupBackend backend);
+  ~GpuLookupTable();
+  GpuLookupTable(const GpuLookupTable&) = delete;
+  GpuLookupTable& operator=(const GpuLookupTable&) = delete;
+
+  LookupBackend backend() const { return backend_; }
+  std::uint32_t level() const { return level_; }
+  // The #defines a program that includes lookup.glsl must be built with for this back end.
+  std::vector<std::string> shader_defines() const;
+  // Binds the textures and buffer of lookup.glsl and sets its uniforms on `program` (which must be in use).
+  void bind(const ShaderProgram& program) const;
+
+  std::uint64_t pages_resident() const { return pages_resident_; }  // package pages uploaded
+  std::uint64_t gpu_bytes() const { return gpu_bytes_; }            // textures and buffer, as allocated
+  // Sparse only: the driver's page size for R32UI 3D textures, and the driver pages committed.
+  std::uint32_t driver_page_size(int axis) const { return driver_page_[axis]; }
+  std::uint64_t driver_pages_committed() const { return driver_pages_committed_; }
+
+  // The id of one cell read back from the GPU textures (tests; slow).
+  std::uint32_t read_cell(std::uint32_t x, std::uint32_t y, std::uint32_t z) const;
+
+ private:
+  LookupBackend backend_;
+  std::uint32_t level_;
+  std::uint32_t grid_cells_ = 0;
+  std::uint32_t page_[3] = {};
+  std::uint32_t page_shift_[3] = {};
+  std::uint32_t block_shift_[3] = {};
+  std::uint32_t pages_per_axis_[3] = {};
+  std::uint32_t pool_bricks_[3] = {};
+  std::uint32_t words_per_page_ = 0;
+  std::uint32_t driver_page_[3] = {};
+  std::uint64_t pages_resident_ = 0;
+  std::uint64_t driver_pages_committed_ = 0;
+  std::uint64_t gpu_bytes_ = 0;
+  unsigned page_table_ = 0;
+  unsigned cells_ = 0;  // brick pool (paged) or the level's sparse table
+  unsigned occupancy_ = 0;
+};
+
+}  // namespace vxp

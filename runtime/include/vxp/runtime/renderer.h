@@ -1,0 +1,125 @@
+// The SSBVB renderer (paper sections 3-5) and the modes that keep its comparison honest, all through the
+// same G-buffer and the same shading:
+//   ssbvb     proxy pre-pass -> filter (ray-march the lookup table, first hit per pixel into the SSBVB)
+//             -> billboards (geometry shader) into the G-buffer             [paper 4.2.2, 5.1, 5.2]
+//   points    every point of the level as a billboard, no filtering          [paper Table 1]
+//   raytrace  a full-screen traversal of the package's octree per pixel, no proxy [Laine & Karras 2010]
+//   mesh      the scene's triangle objects only (the reference errors are measured against)
+// then smoothing of voxel normals (3x3 Gaussian, Eq. 1, stencil-limited to voxel pixels) and deferred
+// shading. Triangle objects (MeshObject) are drawn in every mode, marked so smoothing leaves them alone.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "vxp/runtime/camera.h"
+#include "vxp/runtime/gpu_lookup_table.h"
+
+namespace vxp {
+
+class VoxelObject;
+class MeshObject;
+class ShaderProgram;
+
+enum class RenderMode { ssbvb, points, raytrace, mesh };
+const char* to_string(RenderMode mode);
+// Throws vxp::Error (usage) for anything but ssbvb, points, raytrace, mesh.
+RenderMode parse_render_mode(const std::string& text);
+
+struct RenderSettings {
+  int width = 1280;
+  int height = 720;
+  RenderMode mode = RenderMode::ssbvb;
+  int lod = -1;  // level to draw; -1: the level whose cells project to about a pixel at the object's nearest point
+  LookupBackend lookup = LookupBackend::automatic;
+  bool smoothing = true;
+  float smooth_max = 2.0f;           // MaxI of Eq. 1: the tap spacing for the nearest objects, pixels
+  float smooth_min_distance = 0.0f;  // MinDist of Eq. 1, in bounding radii of the object
+  // `points` mode: billboards whose normal faces away further than this (cosine) are dropped. SSBVB slots are
+  // never dropped as back-facing: each holds a voxel the filter found visible.
+  float backface_cos = -0.3f;
+  bool blinn_phong = true;                       // false: Lambert only
+  glm::vec3 light_direction{-0.4f, 0.6f, 0.7f};  // towards the light, view space (normalized on use)
+  float ambient = 0.2f;
+  glm::vec3 background{0.0f, 0.0f, 0.0f};  // sRGB in [0,1]; PNG alpha is 0 there
+  bool stats = false;                      // GPU timer queries and counters (costs a little; off for timing runs)
+};
+
+struct Scene {
+  std::vector<VoxelObject*> voxels;  // uploads happen on first use, so not const
+  std::vector<const MeshObject*> meshes;
+};
+
+struct FrameStats {
+  std::vector<std::pair<std::string, double>> gpu_ms;  // per pass, in order (stats only)
+  double gpu_total_ms = 0;
+  double cpu_ms = 0;  // render() wall time, including the wait for the GPU
+  int level = -1;     // drawn level of the first voxel object, -1 when none was drawn
+  int objects_culled = 0;
+  std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
+  double mean_steps = 0;           // march / traversal loop steps per filled slot
+  std::uint32_t max_steps = 0;
+  std::uint64_t billboards = 0;  // quads the geometry shader emitted
+  std::uint64_t pages_resident = 0;
+  std::map<std::string, std::uint64_t> gpu_bytes;  // by resource, including the renderer's own targets
+};
+
+// The frame read back, row 0 at the top (image order).
+struct FrameImages {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> colour;    // RGBA8, sRGB, alpha 0 where nothing was drawn
+  std::vector<float> depth;            // linear view depth (distance along the view axis), 0 where nothing
+  std::vector<float> normal;           // xyz per pixel, view space, after smoothing
+  std::vector<float> albedo;           // linear RGB per pixel
+  std::vector<std::uint8_t> coverage;  // 0 nothing, 1 triangle, 2 voxel
+  std::size_t pixels() const { return std::size_t(width) * height; }
+};
+
+class Renderer {
+ public:
+  // Allocates the targets and builds the programs; needs a current GL 4.5 context (GlContext).
+  explicit Renderer(const RenderSettings& settings);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const RenderSettings& settings() const { return settings_; }
+  RenderSettings& settings() { return settings_; }  // change between frames (not the size)
+
+  // Renders one frame and waits for it. Throws vxp::Error (bad_input for a package lacking what the mode
+  // needs, environment for GL).
+  FrameStats render(const Scene& scene, const Camera& camera);
+  FrameImages read_back() const;
+
+  // The level `render` draws `object` at from `camera`: settings().lod if set (it must be stored), else the
+  // level whose cells are at most a pixel wide at the object's nearest point, limited to the stored levels.
+  std::uint32_t choose_level(const VoxelObject& object, const Camera& camera) const;
+
+ private:
+  struct Targets;
+  struct Programs;
+  struct ObjectPass;
+  void draw_voxel_object(VoxelObject& object, const Camera& camera, const DepthRange& depth, FrameStats& stats);
+  void begin_pass(const char* name);
+  void end_pass();
+  const ShaderProgram& filter_program(const GpuLookupTable& table);
+
+  RenderSettings settings_;
+  std::unique_ptr<Targets> targets_;
+  std::unique_ptr<Programs> programs_;
+  struct PassTimer {
+    std::string name;
+    unsigned start, end;  // GL_TIMESTAMP queries
+  };
+  std::vector<PassTimer> timers_;  // this frame's passes
+  std::vector<unsigned> free_timers_;
+};
+
+}  // namespace vxp

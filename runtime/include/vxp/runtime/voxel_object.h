@@ -1,0 +1,88 @@
+// A voxel object: one package placed in the world. It opens the package (mmap) and reads the metadata and
+// the proxy; the points, lookup table and octree of a level are read and uploaded the first time a frame
+// asks for that level, and only the sections that level needs.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "vxp/formats/metadata.h"
+#include "vxp/formats/package_reader.h"
+#include "vxp/runtime/camera.h"
+#include "vxp/runtime/gpu_lookup_table.h"
+
+namespace vxp {
+
+class GpuPointCloud;
+class GpuSvo;
+
+// The proxy mesh on the GPU (vertex array with positions and indices, normalized object space).
+class GpuProxy {
+ public:
+  GpuProxy(const PackageReader& reader);
+  ~GpuProxy();
+  GpuProxy(const GpuProxy&) = delete;
+  GpuProxy& operator=(const GpuProxy&) = delete;
+  void draw() const;
+  std::uint32_t triangle_count() const { return triangles_; }
+  std::uint64_t gpu_bytes() const { return bytes_; }
+
+ private:
+  unsigned vertex_array_ = 0, buffers_[2] = {};
+  std::uint32_t triangles_ = 0;
+  std::uint64_t bytes_ = 0;
+};
+
+class VoxelObject {
+ public:
+  // `placement` maps the package's object (source mesh) coordinates to world coordinates. Throws
+  // vxp::Error (bad_input) for a package that cannot be read or has no lod_points.
+  explicit VoxelObject(const std::filesystem::path& package, const glm::dmat4& placement = glm::dmat4(1));
+  ~VoxelObject();
+  VoxelObject(const VoxelObject&) = delete;
+  VoxelObject& operator=(const VoxelObject&) = delete;
+
+  const PackageReader& reader() const { return reader_; }
+  const Metadata& metadata() const { return metadata_; }
+  // Normalized object space [-1,1]^3 -> world.
+  const glm::dmat4& model() const { return model_; }
+  // Of the source mesh's bounds (what a camera frames) and of the voxel grid (what culling tests), world.
+  Sphere source_bounds() const;
+  Sphere grid_bounds() const;
+  // Edge of a cell of `level` in world units.
+  double cell_size_world(std::uint32_t level) const;
+
+  // Levels with lod_points, ascending.
+  const std::vector<std::uint32_t>& levels() const { return levels_; }
+  // The stored level nearest to `level` from below (or the coarsest); throws usage if none is at or below
+  // `level` and `exact` is set.
+  std::uint32_t stored_level(std::uint32_t level, bool exact) const;
+
+  // GPU resources, uploaded on first use (needs the context current). Throw vxp::Error (bad_input) when
+  // the package lacks the section.
+  const GpuProxy& proxy();
+  const GpuPointCloud& points(std::uint32_t level);
+  const GpuLookupTable& lookup(std::uint32_t level, LookupBackend backend);
+  const GpuSvo& svo(std::uint32_t level);
+
+  // Bytes of GPU memory held now, by resource ("points", "lookup", "svo", "proxy").
+  std::map<std::string, std::uint64_t> gpu_bytes() const;
+
+ private:
+  PackageReader reader_;
+  Metadata metadata_;
+  glm::dmat4 placement_;
+  glm::dmat4 model_;
+  std::vector<std::uint32_t> levels_;
+  std::unique_ptr<GpuProxy> proxy_;
+  std::map<std::uint32_t, std::unique_ptr<GpuPointCloud>> points_;
+  std::map<std::pair<std::uint32_t, LookupBackend>, std::unique_ptr<GpuLookupTable>> lookups_;
+  std::map<std::uint32_t, std::unique_ptr<GpuSvo>> svos_;
+};
+
+}  // namespace vxp

@@ -1,0 +1,85 @@
+#include "vxp/runtime/camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/trigonometric.hpp>
+#include <vector>
+
+#include "vxp/formats/error.h"
+
+namespace vxp {
+
+Camera orbit_camera(const Sphere& around, double yaw_degrees, double pitch_degrees, double distance_radii,
+                    double fov_y_degrees) {
+  const double fit = 1.05 / std::sin(glm::radians(fov_y_degrees) / 2);
+  const double distance = around.radius * (distance_radii > 0 ? distance_radii : fit);
+  const double yaw = glm::radians(yaw_degrees), pitch = glm::radians(std::clamp(pitch_degrees, -90.0, 90.0));
+  const glm::dvec3 direction{std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw)};
+  Camera camera;
+  camera.target = around.centre;
+  camera.eye = around.centre + direction * distance;
+  camera.fov_y_degrees = fov_y_degrees;
+  // Looking straight down or up, +Y is the view direction itself: take the yaw's forward as up instead.
+  if (std::abs(pitch_degrees) >= 89.999)
+    camera.up = glm::dvec3{-std::sin(yaw), 0, -std::cos(yaw)} * (pitch_degrees > 0 ? 1.0 : -1.0);
+  return camera;
+}
+
+Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_degrees) {
+  const std::string prefix = "orbit:";
+  if (text.rfind(prefix, 0) != 0)
+    throw Error(ErrorKind::usage, "--camera '" + text + "': expected orbit:YAW,PITCH[,DIST]");
+  std::vector<double> values;
+  std::size_t at = prefix.size();
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string field = text.substr(at, comma - at);
+    char* end = nullptr;
+    const double value = std::strtod(field.c_str(), &end);
+    if (field.empty() || *end != '\0' || !std::isfinite(value))
+      throw Error(ErrorKind::usage, "--camera '" + text + "': '" + field + "' is not a number");
+    values.push_back(value);
+    at = comma + 1;
+  }
+  if (values.size() < 2 || values.size() > 3)
+    throw Error(ErrorKind::usage, "--camera '" + text + "': expected orbit:YAW,PITCH[,DIST]");
+  if (values.size() == 3 && values[2] <= 0)
+    throw Error(ErrorKind::usage, "--camera '" + text + "': DIST must be positive (bounding radii)");
+  return orbit_camera(around, values[0], values[1], values.size() == 3 ? values[2] : 0, fov_y_degrees);
+}
+
+DepthRange depth_range_for(const Camera& camera, const Sphere& scene) {
+  const double distance = glm::length(scene.centre - camera.eye);
+  DepthRange range;
+  range.far_plane = std::max(distance + scene.radius * 1.05, 1e-6);
+  // 32-bit float depth keeps ~1e-6 relative precision at 1e5 near/far ratios; a camera inside the scene
+  // needs a small near plane, a distant one a tight one.
+  range.near_plane = std::max(distance - scene.radius * 1.05, range.far_plane * 1e-5);
+  return range;
+}
+
+glm::dmat4 view_rotation(const Camera& camera) {
+  return glm::lookAt(glm::dvec3(0), camera.target - camera.eye, camera.up);
+}
+
+glm::dmat4 projection_matrix(const Camera& camera, const DepthRange& depth, double aspect) {
+  return glm::perspective(glm::radians(camera.fov_y_degrees), aspect, depth.near_plane, depth.far_plane);
+}
+
+ObjectMatrices object_matrices(const Camera& camera, const DepthRange& depth, double aspect, const glm::dmat4& model) {
+  const glm::dmat4 model_view = view_rotation(camera) * glm::translate(glm::dmat4(1), -camera.eye) * model;
+  const glm::dmat4 projection = projection_matrix(camera, depth, aspect);
+  ObjectMatrices m;
+  m.model_view = glm::mat4(model_view);
+  m.projection = glm::mat4(projection);
+  m.clip_to_object = glm::mat4(glm::inverse(projection * model_view));
+  m.normal_to_view = glm::mat3(glm::inverseTranspose(glm::dmat3(model_view)));
+  m.camera_object = glm::vec3(glm::dvec3(glm::inverse(model) * glm::dvec4(camera.eye, 1)));
+  m.ray_t_near = static_cast<float>(depth.near_plane / depth.far_plane);
+  return m;
+}
+
+}  // namespace vxp

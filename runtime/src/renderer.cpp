@@ -1,0 +1,511 @@
+#include "vxp/runtime/renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/trigonometric.hpp>
+
+#include "vxp/formats/error.h"
+#include "vxp/runtime/gl_check.h"
+#include "vxp/runtime/gpu_point_cloud.h"
+#include "vxp/runtime/gpu_svo.h"
+#include "vxp/runtime/mesh_object.h"
+#include "vxp/runtime/shader_program.h"
+#include "vxp/runtime/voxel_object.h"
+
+namespace vxp {
+
+const char* to_string(RenderMode mode) {
+  switch (mode) {
+    case RenderMode::ssbvb:
+      return "ssbvb";
+    case RenderMode::points:
+      return "points";
+    case RenderMode::raytrace:
+      return "raytrace";
+    case RenderMode::mesh:
+      return "mesh";
+  }
+  return "?";
+}
+
+RenderMode parse_render_mode(const std::string& text) {
+  for (RenderMode m : {RenderMode::ssbvb, RenderMode::points, RenderMode::raytrace, RenderMode::mesh})
+    if (text == to_string(m)) return m;
+  throw Error(ErrorKind::usage, "--mode '" + text + "': expected ssbvb, points, raytrace or mesh");
+}
+
+namespace {
+
+constexpr std::uint32_t kStencilTriangle = 1;
+constexpr std::uint32_t kStencilVoxel = 2;
+
+GLuint make_texture(GLenum format, int width, int height) {
+  GLuint texture = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &texture);
+  glTextureStorage2D(texture, 1, format, width, height);
+  glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(texture, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return texture;
+}
+
+GLuint make_framebuffer(std::initializer_list<GLuint> colours, GLuint depth, GLenum depth_attachment) {
+  GLuint fbo = 0;
+  glCreateFramebuffers(1, &fbo);
+  std::vector<GLenum> buffers;
+  for (GLuint texture : colours) {
+    const GLenum attachment = GL_COLOR_ATTACHMENT0 + static_cast<GLenum>(buffers.size());
+    glNamedFramebufferTexture(fbo, attachment, texture, 0);
+    buffers.push_back(attachment);
+  }
+  if (depth) glNamedFramebufferTexture(fbo, depth_attachment, depth, 0);
+  glNamedFramebufferDrawBuffers(fbo, static_cast<GLsizei>(buffers.size()), buffers.data());
+  if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error(ErrorKind::environment, "OpenGL: a render target framebuffer is incomplete on this driver");
+  return fbo;
+}
+
+void set_uniform(const ShaderProgram& p, const char* name, const glm::mat4& m) {
+  glUniformMatrix4fv(p.uniform(name), 1, GL_FALSE, glm::value_ptr(m));
+}
+void set_uniform(const ShaderProgram& p, const char* name, const glm::mat3& m) {
+  glUniformMatrix3fv(p.uniform(name), 1, GL_FALSE, glm::value_ptr(m));
+}
+void set_uniform(const ShaderProgram& p, const char* name, const glm::vec3& v) {
+  glUniform3fv(p.uniform(name), 1, glm::value_ptr(v));
+}
+void set_uniform(const ShaderProgram& p, const char* name, float v) { glUniform1f(p.uniform(name), v); }
+
+// The uniforms of pixel_ray.glsl and of the object's transforms, for any program that uses them.
+void set_object_uniforms(const ShaderProgram& p, const ObjectMatrices& m, int width, int height) {
+  set_uniform(p, "model_view", m.model_view);
+  set_uniform(p, "projection", m.projection);
+  set_uniform(p, "normal_to_view", m.normal_to_view);
+  set_uniform(p, "clip_to_normalized", m.clip_to_object);
+  set_uniform(p, "camera_normalized", m.camera_object);
+  set_uniform(p, "ray_t_near", m.ray_t_near);
+  glUniform2i(p.uniform("viewport_size"), width, height);
+}
+
+glm::vec3 srgb_to_linear(glm::vec3 c) {
+  for (int i = 0; i < 3; ++i) c[i] = c[i] <= 0.04045f ? c[i] / 12.92f : std::pow((c[i] + 0.055f) / 1.055f, 2.4f);
+  return c;
+}
+
+// True when the box [-1,1]^3 of the object lies wholly outside one plane of the view frustum.
+bool outside_frustum(const ObjectMatrices& m) {
+  const glm::mat4 mvp = m.projection * m.model_view;
+  int outside[6] = {};
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec4 c = mvp * glm::vec4(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1, 1);
+    for (int axis = 0; axis < 3; ++axis) {
+      outside[2 * axis] += c[axis] < -c.w;
+      outside[2 * axis + 1] += c[axis] > c.w;
+    }
+  }
+  return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
+}
+
+}  // namespace
+
+struct Renderer::Targets {
+  int width, height;
+  GLuint albedo, position, normal, smoothed, depth_stencil, colour;
+  GLuint entry, world, prepass_depth;
+  GLuint gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
+  GLuint ssbvb, march_stats, billboard_stats;
+  GLuint empty_vertex_array;
+
+  Targets(int w, int h) : width(w), height(h) {
+    albedo = make_texture(GL_RGBA16F, w, h);
+    position = make_texture(GL_RGBA32F, w, h);
+    normal = make_texture(GL_RGBA16F, w, h);
+    smoothed = make_texture(GL_RGBA16F, w, h);
+    depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
+    colour = make_texture(GL_RGBA8, w, h);
+    entry = make_texture(GL_RGBA32F, w, h);
+    world = make_texture(GL_RGBA32F, w, h);
+    prepass_depth = make_texture(GL_DEPTH_COMPONENT32F, w, h);
+    gbuffer_fbo = make_framebuffer({albedo, position, normal}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
+    smooth_fbo = make_framebuffer({smoothed}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
+    shade_fbo = make_framebuffer({colour}, 0, 0);
+    prepass_fbo = make_framebuffer({entry, world}, prepass_depth, GL_DEPTH_ATTACHMENT);
+    glCreateBuffers(1, &ssbvb);
+    glNamedBufferStorage(ssbvb, GLsizeiptr(w) * h * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &march_stats);
+    glNamedBufferStorage(march_stats, 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &billboard_stats);
+    glNamedBufferStorage(billboard_stats, 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glCreateVertexArrays(1, &empty_vertex_array);
+    check_gl("render targets");
+  }
+  ~Targets() {
+    const GLuint textures[] = {albedo, position, normal, smoothed, depth_stencil, colour, entry, world, prepass_depth};
+    glDeleteTextures(std::size(textures), textures);
+    const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
+    glDeleteFramebuffers(std::size(fbos), fbos);
+    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats};
+    glDeleteBuffers(std::size(buffers), buffers);
+    glDeleteVertexArrays(1, &empty_vertex_array);
+  }
+  std::uint64_t bytes() const {
+    // 16+16+8+8+8+8+16+16+4 bytes of targets a pixel, and a u32 SSBVB slot.
+    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4);
+  }
+};
+
+struct Renderer::Programs {
+  ShaderProgram mesh{{"mesh.vert", "mesh.frag"}};
+  ShaderProgram prepass{{"proxy_prepass.vert", "proxy_prepass.frag"}};
+  ShaderProgram billboard{{"billboard.vert", "billboard.geom", "billboard.frag"}};
+  ShaderProgram resolve{{"fullscreen.vert", "voxel_resolve.frag"}};
+  ShaderProgram smooth{{"fullscreen.vert", "smooth_normals.frag"}};
+  ShaderProgram shade{{"fullscreen.vert", "deferred_shading.frag"}};
+  std::unique_ptr<ShaderProgram> raytrace;  // built on first use
+  std::map<LookupBackend, std::unique_ptr<ShaderProgram>> filters;
+};
+
+Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
+  if (settings.width < 1 || settings.height < 1 || settings.width > 16384 || settings.height > 16384)
+    throw Error(ErrorKind::usage, "--size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                                      ": width and height must be 1..16384");
+  targets_ = std::make_unique<Targets>(settings.width, settings.height);
+  programs_ = std::make_unique<Programs>();
+}
+
+Renderer::~Renderer() {
+  for (const PassTimer& timer : timers_) free_timers_.insert(free_timers_.end(), {timer.start, timer.end});
+  if (!free_timers_.empty()) glDeleteQueries(static_cast<GLsizei>(free_timers_.size()), free_timers_.data());
+}
+
+// Passes are timed with GL_TIMESTAMP pairs rather than GL_TIME_ELAPSED: llvmpipe answers TIME_ELAPSED
+// queries around passes without draws with a raw timestamp.
+void Renderer::begin_pass(const char* name) {
+  if (!settings_.stats) return;
+  while (free_timers_.size() < 2) {
+    GLuint query = 0;
+    glCreateQueries(GL_TIMESTAMP, 1, &query);
+    free_timers_.push_back(query);
+  }
+  const GLuint start = free_timers_.back();
+  free_timers_.pop_back();
+  const GLuint end = free_timers_.back();
+  free_timers_.pop_back();
+  timers_.push_back({name, start, end});
+  glQueryCounter(start, GL_TIMESTAMP);
+}
+
+void Renderer::end_pass() {
+  if (settings_.stats) glQueryCounter(timers_.back().end, GL_TIMESTAMP);
+}
+
+const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table) {
+  auto& program = programs_->filters[table.backend()];
+  if (!program)
+    program = std::make_unique<ShaderProgram>(std::vector<std::string>{"ssbvb_filter.comp"}, table.shader_defines());
+  return *program;
+}
+
+std::uint32_t Renderer::choose_level(const VoxelObject& object, const Camera& camera) const {
+  if (settings_.lod >= 0) return object.stored_level(static_cast<std::uint32_t>(settings_.lod), true);
+  const Sphere grid = object.source_bounds();
+  const double nearest = std::max(glm::length(grid.centre - camera.eye) - grid.radius, grid.radius * 1e-3);
+  const double pixel = 2 * nearest * std::tan(glm::radians(camera.fov_y_degrees) / 2) / settings_.height;
+  // cell(l) = cell(0) / 2^l <= pixel  <=>  l >= log2(cell(0) / pixel)
+  const double wanted = std::ceil(std::log2(object.cell_size_world(0) / pixel));
+  const double finest = object.levels().back();
+  return object.stored_level(static_cast<std::uint32_t>(std::clamp(wanted, 0.0, finest)), false);
+}
+
+FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
+  const auto start = std::chrono::steady_clock::now();
+  FrameStats stats;
+  Targets& t = *targets_;
+  const double aspect = double(t.width) / t.height;
+
+  // One depth range for the whole scene, so voxels and triangles share one depth buffer.
+  Sphere bounds{};
+  bool first = true;
+  auto include = [&](const Sphere& s) {
+    if (first) {
+      bounds = s;
+      first = false;
+      return;
+    }
+    const double d = glm::length(s.centre - bounds.centre);
+    if (d + s.radius <= bounds.radius) return;
+    if (d + bounds.radius <= s.radius) {
+      bounds = s;
+      return;
+    }
+    const double radius = (d + bounds.radius + s.radius) / 2;
+    bounds.centre += (s.centre - bounds.centre) * ((radius - bounds.radius) / d);
+    bounds.radius = radius;
+  };
+  for (const VoxelObject* v : scene.voxels) include(v->grid_bounds());
+  for (const MeshObject* m : scene.meshes) include(m->bounds());
+  const DepthRange depth = depth_range_for(camera, bounds);
+
+  if (settings_.stats) {
+    const std::uint32_t zero = 0;
+    glClearNamedBufferData(t.march_stats, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glClearNamedBufferData(t.billboard_stats, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  }
+
+  glViewport(0, 0, t.width, t.height);
+  begin_pass("clear");
+  const float zero4[4] = {0, 0, 0, 0};
+  for (int i = 0; i < 3; ++i) glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, i, zero4);
+  glClearNamedFramebufferfi(t.gbuffer_fbo, GL_DEPTH_STENCIL, 0, 1.0f, 0);
+  end_pass();
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_STENCIL_TEST);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  glStencilMask(0xFF);
+
+  if (!scene.meshes.empty()) {
+    begin_pass("mesh");
+    glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
+    glStencilFunc(GL_ALWAYS, kStencilTriangle, 0xFF);
+    const ShaderProgram& p = programs_->mesh;
+    p.use();
+    for (const MeshObject* mesh : scene.meshes) {
+      const ObjectMatrices m = object_matrices(camera, depth, aspect, mesh->model());
+      set_object_uniforms(p, m, t.width, t.height);
+      mesh->draw();
+    }
+    end_pass();
+    check_gl("mesh pass");
+  }
+
+  if (settings_.mode != RenderMode::mesh)
+    for (VoxelObject* object : scene.voxels) draw_voxel_object(*object, camera, depth, stats);
+
+  // Smoothing: the smoothed target starts as a copy of the normals, then the stencil limits the Gaussian
+  // to voxel pixels, so triangle pixels keep their normals bit for bit (paper 5.3).
+  begin_pass("smooth");
+  glCopyImageSubData(t.normal, GL_TEXTURE_2D, 0, 0, 0, 0, t.smoothed, GL_TEXTURE_2D, 0, 0, 0, 0, t.width, t.height, 1);
+  if (settings_.smoothing && settings_.smooth_max > 0 && !scene.voxels.empty() && settings_.mode != RenderMode::mesh) {
+    glBindFramebuffer(GL_FRAMEBUFFER, t.smooth_fbo);
+    glDisable(GL_DEPTH_TEST);
+    glStencilFunc(GL_EQUAL, kStencilVoxel, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    const ShaderProgram& p = programs_->smooth;
+    p.use();
+    const VoxelObject& object = *scene.voxels.front();
+    const glm::dmat4 projection = projection_matrix(camera, depth, aspect);
+    set_uniform(p, "inverse_projection", glm::mat4(glm::inverse(projection)));
+    glUniform2i(p.uniform("viewport_size"), t.width, t.height);
+    set_uniform(p, "max_intensity", settings_.smooth_max);
+    set_uniform(p, "min_distance", settings_.smooth_min_distance);
+    set_uniform(p, "distance_unit", static_cast<float>(object.source_bounds().radius));
+    const int level = stats.level >= 0 ? stats.level : static_cast<int>(object.levels().back());
+    set_uniform(p, "depth_tolerance", static_cast<float>(2 * object.cell_size_world(level)));
+    glBindTextureUnit(0, t.normal);
+    glBindTextureUnit(1, t.position);
+    glBindVertexArray(t.empty_vertex_array);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  end_pass();
+  check_gl("smoothing pass");
+
+  begin_pass("shade");
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_DEPTH_TEST);
+  glBindFramebuffer(GL_FRAMEBUFFER, t.shade_fbo);
+  {
+    const ShaderProgram& p = programs_->shade;
+    p.use();
+    set_uniform(p, "light_direction", glm::normalize(settings_.light_direction));
+    set_uniform(p, "ambient", settings_.ambient);
+    glUniform1i(p.uniform("blinn_phong"), settings_.blinn_phong);
+    set_uniform(p, "specular", 0.25f);
+    set_uniform(p, "shininess", 40.0f);
+    set_uniform(p, "background", srgb_to_linear(settings_.background));
+    glBindTextureUnit(0, t.albedo);
+    glBindTextureUnit(1, t.position);
+    glBindTextureUnit(2, t.smoothed);
+    glBindVertexArray(t.empty_vertex_array);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  end_pass();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  check_gl("shading pass");
+  glFinish();
+
+  if (settings_.stats) {
+    for (const PassTimer& timer : timers_) {
+      GLuint64 start = 0, end = 0;
+      glGetQueryObjectui64v(timer.start, GL_QUERY_RESULT, &start);
+      glGetQueryObjectui64v(timer.end, GL_QUERY_RESULT, &end);
+      const double ms = end > start ? (end - start) / 1e6 : 0.0;
+      stats.gpu_ms.emplace_back(timer.name, ms);
+      stats.gpu_total_ms += ms;
+      free_timers_.push_back(timer.start);
+      free_timers_.push_back(timer.end);
+    }
+    timers_.clear();
+    std::uint32_t march[4] = {}, billboards = 0;
+    glGetNamedBufferSubData(t.march_stats, 0, sizeof march, march);
+    glGetNamedBufferSubData(t.billboard_stats, 0, 4, &billboards);
+    stats.slots_filled = march[0];
+    const std::uint64_t steps = march[1] | (std::uint64_t(march[2]) << 32);
+    stats.mean_steps = march[0] ? double(steps) / march[0] : 0;
+    stats.max_steps = march[3];
+    stats.billboards = billboards;
+    check_gl("frame statistics");
+  }
+  for (const VoxelObject* object : scene.voxels)
+    for (const auto& [name, bytes] : object->gpu_bytes()) stats.gpu_bytes[name] += bytes;
+  for (const MeshObject* mesh : scene.meshes) stats.gpu_bytes["mesh"] += mesh->gpu_bytes();
+  stats.gpu_bytes["targets"] = t.bytes();
+  stats.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, const DepthRange& depth,
+                                 FrameStats& stats) {
+  Targets& t = *targets_;
+  const ObjectMatrices m = object_matrices(camera, depth, double(t.width) / t.height, object.model());
+  if (outside_frustum(m)) {
+    ++stats.objects_culled;
+    return;
+  }
+  const std::uint32_t level = choose_level(object, camera);
+  if (stats.level < 0) stats.level = static_cast<int>(level);
+  const GpuPointCloud& points = object.points(level);
+  const float cell_size = static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(level)));
+
+  if (settings_.mode == RenderMode::ssbvb) {
+    const GpuLookupTable& lookup = object.lookup(level, settings_.lookup);
+    const GpuProxy& proxy = object.proxy();
+    stats.pages_resident += lookup.pages_resident();
+
+    begin_pass("proxy");
+    glBindFramebuffer(GL_FRAMEBUFFER, t.prepass_fbo);
+    const float zero4[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 0, zero4);
+    glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 1, zero4);
+    glClearNamedFramebufferfi(t.prepass_fbo, GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    glDisable(GL_STENCIL_TEST);
+    const ShaderProgram& pre = programs_->prepass;
+    pre.use();
+    set_object_uniforms(pre, m, t.width, t.height);
+    set_uniform(pre, "object_id", 0.0f);
+    proxy.draw();
+    glEnable(GL_STENCIL_TEST);
+    end_pass();
+    check_gl("proxy pre-pass");
+
+    begin_pass("filter");
+    const ShaderProgram& filter = filter_program(lookup);
+    filter.use();
+    set_object_uniforms(filter, m, t.width, t.height);
+    lookup.bind(filter);
+    glUniform1i(filter.uniform("count_steps"), settings_.stats);
+    glBindTextureUnit(0, t.entry);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);
+    glDispatchCompute((t.width + 7) / 8, (t.height + 7) / 8, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    end_pass();
+    check_gl("SSBVB filter");
+  } else if (settings_.mode == RenderMode::raytrace) {
+    const GpuSvo& svo = object.svo(level);
+    if (!programs_->raytrace)
+      programs_->raytrace = std::make_unique<ShaderProgram>(std::vector<std::string>{"raytrace.comp"});
+    begin_pass("raytrace");
+    const ShaderProgram& p = *programs_->raytrace;
+    p.use();
+    set_object_uniforms(p, m, t.width, t.height);
+    glUniform1i(p.uniform("count_steps"), settings_.stats);
+    svo.bind(p);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);
+    glDispatchCompute((t.width + 7) / 8, (t.height + 7) / 8, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    end_pass();
+    check_gl("SVO ray tracer");
+  }
+
+  glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
+  glEnable(GL_DEPTH_TEST);
+  glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, points.decoded_buffer());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
+  glBindVertexArray(t.empty_vertex_array);
+  if (settings_.mode == RenderMode::raytrace) {
+    begin_pass("resolve");
+    const ShaderProgram& p = programs_->resolve;
+    p.use();
+    set_object_uniforms(p, m, t.width, t.height);
+    set_uniform(p, "cell_size", cell_size);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    end_pass();
+    check_gl("resolve pass");
+    return;
+  }
+  begin_pass("billboards");
+  const ShaderProgram& p = programs_->billboard;
+  p.use();
+  set_object_uniforms(p, m, t.width, t.height);
+  set_uniform(p, "cell_size", cell_size);
+  const bool from_ssbvb = settings_.mode == RenderMode::ssbvb;
+  // A slot holds the first voxel its pixel's ray meets, visible by construction: dropping it as back-facing
+  // would open a hole (an eye inside an object sees nothing but back faces). Among all points, most
+  // back-facing ones are hidden, and dropping them saves fragment work.
+  set_uniform(p, "backface_cos", from_ssbvb ? -2.0f : settings_.backface_cos);
+  glUniform1i(p.uniform("count_billboards"), settings_.stats);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, t.billboard_stats);
+  glUniform1i(p.uniform("from_ssbvb"), from_ssbvb);
+  const std::uint64_t count = from_ssbvb ? std::uint64_t(t.width) * t.height : points.size();
+  if (count > 0) glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(count));
+  end_pass();
+  check_gl("billboard pass");
+}
+
+FrameImages Renderer::read_back() const {
+  const Targets& t = *targets_;
+  FrameImages images;
+  images.width = t.width;
+  images.height = t.height;
+  const std::size_t n = images.pixels();
+  std::vector<std::uint8_t> colour(n * 4);
+  std::vector<float> position(n * 4), normal(n * 4), albedo(n * 4);
+  glGetTextureImage(t.colour, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(colour.size()), colour.data());
+  glGetTextureImage(t.position, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(position.size() * 4), position.data());
+  glGetTextureImage(t.smoothed, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(normal.size() * 4), normal.data());
+  glGetTextureImage(t.albedo, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(albedo.size() * 4), albedo.data());
+  check_gl("glGetTextureImage(frame)");
+  images.colour.resize(n * 4);
+  images.depth.resize(n);
+  images.normal.resize(n * 3);
+  images.albedo.resize(n * 3);
+  images.coverage.resize(n);
+  for (int y = 0; y < t.height; ++y) {
+    const std::size_t row_gl = std::size_t(t.height - 1 - y) * t.width;  // GL rows start at the bottom
+    for (int x = 0; x < t.width; ++x) {
+      const std::size_t src = row_gl + x, dst = std::size_t(y) * t.width + x;
+      std::copy_n(&colour[src * 4], 4, &images.colour[dst * 4]);
+      const float kind = normal[src * 4 + 3];
+      images.coverage[dst] = kind > 0.75f ? 2 : kind > 0.25f ? 1 : 0;
+      images.depth[dst] = images.coverage[dst] ? position[src * 4 + 3] : 0.0f;
+      std::copy_n(&normal[src * 4], 3, &images.normal[dst * 3]);
+      std::copy_n(&albedo[src * 4], 3, &images.albedo[dst * 3]);
+    }
+  }
+  return images;
+}
+
+}  // namespace vxp

@@ -1,0 +1,70 @@
+#version 450
+// Billboards (paper 3.2, Listing 3): drops empty slots and back-facing voxels (below `backface_cos`; the
+// renderer passes -2 for SSBVB slots, whose voxels the filter found visible), and emits a screen-aligned quad
+// over the projected extent of the voxel's cube (the bounding rectangle of its 8 projected corners, half a
+// pixel wider), so billboards of neighbouring voxels leave no gap. The fragment shader trims it to the cube.
+#include "pixel_ray.glsl"
+
+layout(points) in;
+layout(triangle_strip, max_vertices = 4) out;
+
+flat in uint v_point[];
+flat out uint g_point;
+
+uniform mat4 model_view;
+uniform mat4 projection;
+uniform mat3 normal_to_view;
+uniform float cell_size;
+uniform float backface_cos;  // drop voxels whose normal faces away further than this (cosine, e.g. -0.3)
+
+struct DecodedPoint {
+  vec4 position;
+  vec4 normal;
+  vec4 uv_pad;
+  vec4 srgba;
+};
+layout(std430, binding = 1) readonly buffer DecodedPoints { DecodedPoint points[]; };
+layout(std430, binding = 4) buffer BillboardStats { uint billboards_emitted; };
+uniform bool count_billboards;
+
+void main() {
+  uint id = v_point[0];
+  if (id == 0xFFFFFFFFu) return;
+  DecodedPoint p = points[id];
+  vec3 centre = (model_view * vec4(p.position.xyz, 1.0)).xyz;
+  vec3 normal = normalize(normal_to_view * p.normal.xyz);
+  if (dot(normal, normalize(-centre)) < backface_cos) return;
+
+  mat4 mvp = projection * model_view;
+  vec2 lo = vec2(1e30), hi = vec2(-1e30);
+  float z_near = 1.0;
+  for (int i = 0; i < 8; ++i) {
+    vec3 corner = p.position.xyz + cell_size * (vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) - 0.5);
+    vec4 clip = mvp * vec4(corner, 1.0);
+    // A cube reaching behind the eye has no bounded projection; it is cut by the near plane anyway.
+    if (clip.w <= 0.0) return;
+    vec3 ndc = clip.xyz / clip.w;
+    lo = min(lo, ndc.xy);
+    hi = max(hi, ndc.xy);
+    z_near = min(z_near, ndc.z);
+  }
+  vec2 margin = 1.0 / vec2(viewport_size);  // half a pixel in NDC
+  lo -= margin;
+  hi += margin;
+  if (any(greaterThan(lo, vec2(1.0))) || any(lessThan(hi, vec2(-1.0)))) return;
+  float z = clamp(z_near, -1.0, 1.0);
+  if (count_billboards) atomicAdd(billboards_emitted, 1u);
+  g_point = id;
+  gl_Position = vec4(lo.x, lo.y, z, 1.0);
+  EmitVertex();
+  g_point = id;
+  gl_Position = vec4(hi.x, lo.y, z, 1.0);
+  EmitVertex();
+  g_point = id;
+  gl_Position = vec4(lo.x, hi.y, z, 1.0);
+  EmitVertex();
+  g_point = id;
+  gl_Position = vec4(hi.x, hi.y, z, 1.0);
+  EmitVertex();
+  EndPrimitive();
+}

@@ -1,0 +1,36 @@
+#version 450
+// Deferred shading (paper 3.3, 5.3 step 6): one directional light plus ambient, Lambert or Blinn-Phong, on
+// the G-buffer with the smoothed normals. Output is sRGB-encoded; alpha is 0 where nothing was drawn.
+layout(binding = 0) uniform sampler2D gbuffer_albedo;
+layout(binding = 1) uniform sampler2D gbuffer_position;
+layout(binding = 2) uniform sampler2D gbuffer_normal;  // the smoothed normals
+uniform vec3 light_direction;  // view space, towards the light, unit
+uniform float ambient;
+uniform bool blinn_phong;
+uniform float specular;
+uniform float shininess;
+uniform vec3 background;  // linear
+layout(location = 0) out vec4 colour;
+
+vec3 linear_to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
+
+void main() {
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  vec4 albedo = texelFetch(gbuffer_albedo, pixel, 0);
+  if (albedo.a == 0.0) {
+    colour = vec4(linear_to_srgb(background), 0.0);
+    return;
+  }
+  vec3 n = normalize(texelFetch(gbuffer_normal, pixel, 0).xyz);
+  vec3 view = texelFetch(gbuffer_position, pixel, 0).xyz;
+  float lambert = max(dot(n, light_direction), 0.0);
+  vec3 lit = albedo.rgb * (ambient + (1.0 - ambient) * lambert);
+  if (blinn_phong && lambert > 0.0) {
+    vec3 h = normalize(light_direction + normalize(-view));
+    lit += vec3(specular * pow(max(dot(n, h), 0.0), shininess));
+  }
+  colour = vec4(linear_to_srgb(lit), 1.0);
+}

@@ -1,0 +1,15 @@
+// The G-buffer every geometry pass writes (paper 3.3, Listing 4), so that all modes are shaded alike:
+//   0 albedo   RGBA16F  linear base colour, a = 1 where something was drawn
+//   1 position RGBA32F  view-space position (camera at the origin), w = linear depth (-z)
+//   2 normal   RGBA16F  view-space unit normal, w = what drew it: 1 voxel, 0.5 triangle, 0 nothing
+// The stencil says the same as normal.w (2 voxel, 1 triangle) for the passes that test it (paper 5.3).
+layout(location = 0) out vec4 gbuffer_albedo;
+layout(location = 1) out vec4 gbuffer_position;
+layout(location = 2) out vec4 gbuffer_normal;
+
+const float GBUFFER_VOXEL = 1.0;
+const float GBUFFER_TRIANGLE = 0.5;
+
+vec3 srgb_to_linear(vec3 c) {
+  return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
+}

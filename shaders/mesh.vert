@@ -1,0 +1,19 @@
+#version 450
+// Triangle objects (the `mesh` reference and the triangles of a mixed scene), positions relative to the
+// mesh's own centre so that floats stay precise far from the origin.
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in vec3 colour;  // linear
+uniform mat4 model_view;
+uniform mat4 projection;
+uniform mat3 normal_to_view;
+out vec3 v_view;
+out vec3 v_normal;
+out vec3 v_colour;
+void main() {
+  vec4 view = model_view * vec4(position, 1.0);
+  v_view = view.xyz;
+  v_normal = normal_to_view * normal;
+  v_colour = colour;
+  gl_Position = projection * view;
+}

@@ -1,0 +1,45 @@
+// The ray of one pixel in the object's normalized space [-1,1]^3, shared by every pass that marches
+// (the SSBVB filter, the SVO ray tracer, the billboard and resolve fragments), so that all of them see
+// the same ray through the same pixel centre.
+//
+// The matrices are computed on the CPU in double precision from the camera-relative model-view, so an
+// object far from the world origin gives the same rays as at the origin (DESIGN.md, "Coordinates").
+
+uniform mat4 clip_to_normalized;  // inverse(projection * model_view), model = normalized -> world
+uniform vec3 camera_normalized;   // the eye in normalized object space
+uniform ivec2 viewport_size;
+uniform float ray_t_near;         // t of the near plane along these rays: near / far
+
+// The point of the far plane seen through `pixel_centre` (window coordinates, e.g. gl_FragCoord.xy).
+vec3 far_point_normalized(vec2 pixel_centre) {
+  vec2 ndc = pixel_centre / vec2(viewport_size) * 2.0 - 1.0;
+  vec4 p = clip_to_normalized * vec4(ndc, 1.0, 1.0);
+  return p.xyz / p.w;
+}
+
+// origin = the eye; direction = eye -> far plane (not normalized: t = 1 is the far plane).
+void pixel_ray(vec2 pixel_centre, out vec3 origin, out vec3 direction) {
+  origin = camera_normalized;
+  direction = far_point_normalized(pixel_centre) - camera_normalized;
+}
+
+// Entry and exit t of the ray with the axis-aligned box [lo, hi]; entry > exit when it misses.
+// Zero direction components give +-inf slabs (IEEE), handled by the min/max order; a ray lying in a
+// slab plane (0 * inf = NaN) is avoided by the caller nudging exact zeros (see nudge_direction).
+vec2 ray_box(vec3 origin, vec3 inv_direction, vec3 lo, vec3 hi) {
+  vec3 t0 = (lo - origin) * inv_direction;
+  vec3 t1 = (hi - origin) * inv_direction;
+  vec3 tmin = min(t0, t1);
+  vec3 tmax = max(t0, t1);
+  return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
+}
+
+// Replaces direction components of magnitude below 2^-40 by +-2^-40 (keeping the sign), so 1/d is
+// finite, a slab test never multiplies 0 by inf, and the DDA never divides by zero; the ray then moves
+// less than 2^-40 per unit t along that axis, far below a cell at any level.
+vec3 nudge_direction(vec3 d) {
+  const float tiny = 9.094947e-13;  // 2^-40
+  return vec3(abs(d.x) < tiny ? (d.x < 0.0 ? -tiny : tiny) : d.x,
+              abs(d.y) < tiny ? (d.y < 0.0 ? -tiny : tiny) : d.y,
+              abs(d.z) < tiny ? (d.z < 0.0 ? -tiny : tiny) : d.z);
+}

@@ -1,0 +1,45 @@
+#version 450
+// The voxel filter (paper 4.2.2 step 3, Listing 1): for every pixel the proxy covers, march the lookup table
+// from the proxy entry and put the first voxel hit into that pixel's SSBVB slot. Slots are cleared first, so
+// a pixel without a hit is empty this frame whatever it held in the last one.
+//
+// The proxy only tells where to start: a ray that leaves the proxy without a hit goes on to the exit of
+// the object's box, so a voxel behind a proxy concavity is still found. When the nearest proxy face is a
+// back face the eye is inside the proxy (or the near plane cuts it) and the ray starts at the near plane.
+#include "pixel_ray.glsl"
+#include "lookup_march.glsl"
+#include "march_stats.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(binding = 0) uniform sampler2D proxy_entry;  // xyz normalized entry, w: +1 front face, -1 back face, 0 none
+layout(std430, binding = 2) writeonly buffer Ssbvb { uint slots[]; };
+
+void main() {
+  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+  if (any(greaterThanEqual(pixel, viewport_size))) return;
+  int slot = pixel.y * viewport_size.x + pixel.x;
+  slots[slot] = LOOKUP_EMPTY;
+  vec4 entry = texelFetch(proxy_entry, pixel, 0);
+  if (entry.w == 0.0) return;
+
+  vec3 origin, direction;
+  pixel_ray(vec2(pixel) + 0.5, origin, direction);
+  direction = nudge_direction(direction);
+  vec2 box = ray_box(origin, 1.0 / direction, vec3(-1.0), vec3(1.0));
+  float t_begin = max(box.x, ray_t_near);
+  if (entry.w > 0.0) {
+    // Back off a cell and a half from the rasterized entry: it is interpolated, the proxy encloses every
+    // voxel by a margin, and starting a little early only costs empty steps.
+    float cells_per_t = length(direction) * 0.5 * float(lookup_grid_cells);
+    float t_entry = dot(entry.xyz - origin, direction) / dot(direction, direction);
+    t_begin = max(t_begin, t_entry - 1.5 / cells_per_t);
+  }
+  float t_end = min(box.y, 1.0);
+  if (t_begin > t_end) return;
+
+  MarchHit hit = march_lookup(origin, direction, t_begin, t_end);
+  if (hit.point == LOOKUP_EMPTY) return;
+  slots[slot] = hit.point;
+  if (count_steps) record_march(hit.steps);
+}

@@ -1,0 +1,45 @@
+// Where this fragment's pixel ray meets a voxel, for the billboard and resolve passes. The billboard quad
+// covers the cube's projected extent; this trims it to the pixels whose ray crosses the cube, so neighbouring
+// billboards meet without gaps, and every mode covers exactly the pixels whose ray meets a visible cube.
+// The depth is where the ray crosses the voxel's surface element (the plane through the cell centre normal
+// to the voxel's normal), kept inside the cube: the surface passes through the cell near that plane, so the
+// depth is a fraction of a cell from the source surface, where the cube's front face is up to a diagonal
+// off. Needs pixel_ray.glsl and gbuffer_outputs.glsl.
+
+uniform mat4 model_view;
+uniform mat4 projection;
+uniform mat3 normal_to_view;
+uniform float cell_size;  // edge of a cell of the drawn level, normalized units (2 / 2^level)
+
+struct DecodedPoint {
+  vec4 position;  // xyz cell centre (normalized), w material
+  vec4 normal;
+  vec4 uv_pad;
+  vec4 srgba;
+};
+layout(std430, binding = 1) readonly buffer DecodedPoints { DecodedPoint points[]; };
+
+// Writes the G-buffer for point `id` at this fragment, or returns false if the pixel ray misses its cube
+// (or meets it only before the near plane).
+bool write_voxel_fragment(uint id) {
+  DecodedPoint p = points[id];
+  vec3 origin, direction;
+  pixel_ray(gl_FragCoord.xy, origin, direction);
+  direction = nudge_direction(direction);
+  // A hair larger than the cell, so rays through a shared face find one of the two cubes despite rounding.
+  vec3 half_extent = vec3(cell_size * (0.5 + 1e-5));
+  vec2 t = ray_box(origin, 1.0 / direction, p.position.xyz - half_extent, p.position.xyz + half_extent);
+  if (t.x > t.y || t.y < ray_t_near) return false;
+  float t_enter = max(t.x, ray_t_near);
+  // A ray parallel to the plane (denominator 0) gives +-inf or NaN; clamp sends it to the cube's faces.
+  float t_plane = dot(p.position.xyz - origin, p.normal.xyz) / dot(direction, p.normal.xyz);
+  float t_surface = isnan(t_plane) ? t_enter : clamp(t_plane, t_enter, t.y);
+  vec3 surface = origin + direction * t_surface;
+  vec4 view = model_view * vec4(surface, 1.0);
+  vec4 clip = projection * view;
+  gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+  gbuffer_albedo = vec4(srgb_to_linear(p.srgba.rgb), 1.0);
+  gbuffer_position = vec4(view.xyz, -view.z);
+  gbuffer_normal = vec4(normalize(normal_to_view * p.normal.xyz), GBUFFER_VOXEL);
+  return true;
+}

@@ -1,0 +1,41 @@
+// Shared by the render tests: real packages converted from analytic meshes (and the Stanford Bunny), cached on
+// disk per test binary build so that each test process does not convert again, and one-call rendering.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <glm/mat4x4.hpp>
+
+#include "tools/mesh_import/mesh_import.h"
+#include "vxp/runtime/camera.h"
+#include "vxp/runtime/mesh_object.h"
+#include "vxp/runtime/renderer.h"
+
+namespace vxp::test {
+
+// The package of `soup` voxelized at `level` and converted with the default options (every stage), cached
+// under the system temp folder by name, level and this binary's build time.
+std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level);
+
+// data/models/bunny.obj (scripts/fetch-model bunny), or nullopt when it has not been fetched.
+std::optional<std::filesystem::path> bunny_obj();
+
+// Small render settings for tests: `size` x `size`, the given mode, statistics on.
+RenderSettings test_settings(int size, RenderMode mode, int lod = -1);
+
+// Renders one frame of the package (and of `meshes`) and reads it back. Needs a current context.
+FrameImages render_package(const std::filesystem::path& package, const RenderSettings& settings, const Camera& camera,
+                           const glm::dmat4& placement = glm::dmat4(1), FrameStats* stats = nullptr);
+// Renders the triangles alone (the `mesh` reference).
+FrameImages render_mesh(const MeshData& mesh, const RenderSettings& settings, const Camera& camera,
+                        const glm::dmat4& placement = glm::dmat4(1));
+
+// A camera around the package's source bounds (see orbit_camera).
+Camera orbit_around(const std::filesystem::path& package, double yaw, double pitch, double distance_radii = 0,
+                    const glm::dmat4& placement = glm::dmat4(1));
+// The world size of a cell of `level` of the package.
+double cell_size(const std::filesystem::path& package, std::uint32_t level);
+
+}  // namespace vxp::test

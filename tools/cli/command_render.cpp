@@ -1,0 +1,253 @@
+// vxp render: render a package headless (EGL) with the SSBVB renderer or one of its baselines, and write the
+// image (PNG/EXR), optionally the G-buffer (--aux), per-pass statistics (--stats) and the error against the
+// source mesh (--reference with --compare).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "command.h"
+#include "tools/render/frame_comparison.h"
+#include "tools/render/frame_output.h"
+#include "tools/render/reference_mesh.h"
+#include "vxp/formats/error.h"
+#include "vxp/runtime/gl_context.h"
+#include "vxp/runtime/mesh_object.h"
+#include "vxp/runtime/renderer.h"
+#include "vxp/runtime/voxel_object.h"
+
+namespace vxp::cli {
+
+namespace {
+
+struct RenderOptions {
+  std::string package;
+  std::string output = "render.png";
+  std::string aux;
+  std::string size = "1280x720";
+  double fov = 40;
+  std::string camera = "orbit:30,20";
+  std::string eye, target, up = "0,1,0";
+  int frames = 1;
+  std::string mode = "ssbvb";
+  std::string lod = "auto";
+  std::string lookup = "auto";
+  std::string reference;
+  bool compare = false;
+  std::string smooth = "on";
+  float smooth_max = 2.0f;
+  float smooth_min_distance = 0.0f;
+  std::string shading = "blinn-phong";
+  std::string background = "0,0,0";
+  std::string offset = "0,0,0";
+  bool stats = false;
+};
+
+std::vector<double> parse_numbers(const std::string& option, const std::string& text, std::size_t count) {
+  std::vector<double> values;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string field = text.substr(at, comma - at);
+    char* end = nullptr;
+    const double v = std::strtod(field.c_str(), &end);
+    if (field.empty() || *end != '\0' || !std::isfinite(v))
+      throw Error(ErrorKind::usage, option + " '" + text + "': '" + field + "' is not a finite number");
+    values.push_back(v);
+    at = comma + 1;
+  }
+  if (values.size() != count)
+    throw Error(ErrorKind::usage,
+                option + " '" + text + "': expected " + std::to_string(count) + " numbers separated by commas");
+  return values;
+}
+
+glm::dvec3 parse_vector(const std::string& option, const std::string& text) {
+  const auto v = parse_numbers(option, text, 3);
+  return {v[0], v[1], v[2]};
+}
+
+RenderSettings settings_from(const RenderOptions& o) {
+  RenderSettings s;
+  const auto x = o.size.find('x');
+  char* end = nullptr;
+  if (x == std::string::npos) throw Error(ErrorKind::usage, "--size '" + o.size + "': expected WxH, e.g. 1280x720");
+  s.width = static_cast<int>(std::strtol(o.size.c_str(), &end, 10));
+  const bool width_ok = end == o.size.c_str() + x;
+  s.height = static_cast<int>(std::strtol(o.size.c_str() + x + 1, &end, 10));
+  if (!width_ok || *end != '\0' || s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+    throw Error(ErrorKind::usage, "--size '" + o.size + "': expected WxH with each 1..16384");
+  s.mode = parse_render_mode(o.mode);
+  if (o.lod != "auto") {
+    const long level = std::strtol(o.lod.c_str(), &end, 10);
+    if (o.lod.empty() || *end != '\0' || level < 0 || level > 16)
+      throw Error(ErrorKind::usage, "--lod '" + o.lod + "': expected auto or a level 0..16");
+    s.lod = static_cast<int>(level);
+  }
+  s.lookup = parse_lookup_backend(o.lookup);
+  if (o.smooth != "on" && o.smooth != "off")
+    throw Error(ErrorKind::usage, "--smooth '" + o.smooth + "': expected on or off");
+  s.smoothing = o.smooth == "on";
+  s.smooth_max = o.smooth_max;
+  s.smooth_min_distance = o.smooth_min_distance;
+  if (o.shading != "lambert" && o.shading != "blinn-phong")
+    throw Error(ErrorKind::usage, "--shading '" + o.shading + "': expected lambert or blinn-phong");
+  s.blinn_phong = o.shading == "blinn-phong";
+  const glm::dvec3 bg = parse_vector("--background", o.background);
+  if (glm::any(glm::lessThan(bg, glm::dvec3(0))) || glm::any(glm::greaterThan(bg, glm::dvec3(1))))
+    throw Error(ErrorKind::usage, "--background '" + o.background + "': expected R,G,B in [0,1] (sRGB)");
+  s.background = glm::vec3(bg);
+  s.stats = o.stats;
+  return s;
+}
+
+nlohmann::json stats_json(const FrameStats& stats) {
+  nlohmann::json passes = nlohmann::json::object();
+  for (const auto& [name, ms] : stats.gpu_ms) passes[name] = ms;
+  return {{"level", stats.level},
+          {"gpu_ms", passes},
+          {"gpu_total_ms", stats.gpu_total_ms},
+          {"cpu_ms", stats.cpu_ms},
+          {"objects_culled", stats.objects_culled},
+          {"slots_filled", stats.slots_filled},
+          {"mean_steps", stats.mean_steps},
+          {"max_steps", stats.max_steps},
+          {"billboards", stats.billboards},
+          {"pages_resident", stats.pages_resident},
+          {"gpu_bytes", stats.gpu_bytes}};
+}
+
+void print_stats(const FrameStats& stats) {
+  std::fprintf(stderr, "  level %d, cpu %.2f ms, gpu %.2f ms:", stats.level, stats.cpu_ms, stats.gpu_total_ms);
+  for (const auto& [name, ms] : stats.gpu_ms) std::fprintf(stderr, " %s %.2f", name.c_str(), ms);
+  std::fprintf(stderr, "\n  slots filled %llu, steps per slot mean %.1f max %u, billboards %llu, pages resident %llu\n",
+               static_cast<unsigned long long>(stats.slots_filled), stats.mean_steps, stats.max_steps,
+               static_cast<unsigned long long>(stats.billboards),
+               static_cast<unsigned long long>(stats.pages_resident));
+  std::fprintf(stderr, "  gpu bytes:");
+  for (const auto& [name, bytes] : stats.gpu_bytes)
+    std::fprintf(stderr, " %s %.2f MiB", name.c_str(), bytes / 1048576.0);
+  std::fprintf(stderr, "\n");
+}
+
+void run_render(const RenderOptions& o, const GlobalOptions& global) {
+  RenderSettings settings = settings_from(o);
+  if (o.frames < 1) throw Error(ErrorKind::usage, "--frames must be at least 1");
+  if (settings.mode == RenderMode::mesh && o.reference.empty())
+    throw Error(ErrorKind::usage, "--mode mesh draws the source triangles: give them with --reference MESHFILE");
+  if (o.compare && o.reference.empty()) throw Error(ErrorKind::usage, "--compare needs --reference MESHFILE");
+  const glm::dmat4 placement = glm::translate(glm::dmat4(1), parse_vector("--offset", o.offset));
+
+  GlContext context;
+  if (global.verbose)
+    std::fprintf(stderr, "vxp render: %s, %s, OpenGL %s (EGL %s platform; sparse textures: %s)\n",
+                 context.info().vendor.c_str(), context.info().renderer.c_str(), context.info().version.c_str(),
+                 context.info().platform.c_str(), context.info().sparse_texture ? "yes" : "no");
+  VoxelObject object(o.package, placement);
+  std::unique_ptr<MeshObject> reference;
+  if (!o.reference.empty()) reference = std::make_unique<MeshObject>(load_reference_mesh(o.reference), placement);
+
+  Scene scene;
+  if (settings.mode == RenderMode::mesh)
+    scene.meshes.push_back(reference.get());
+  else
+    scene.voxels.push_back(&object);
+  Scene reference_scene;
+  if (reference) reference_scene.meshes.push_back(reference.get());
+
+  const Sphere bounds = object.source_bounds();
+  Camera base;
+  if (!o.eye.empty() || !o.target.empty()) {
+    base.eye = parse_vector("--eye", o.eye.empty() ? "0,0,0" : o.eye) + glm::dvec3(placement[3]);
+    base.target = o.target.empty() ? bounds.centre : parse_vector("--target", o.target) + glm::dvec3(placement[3]);
+    base.up = parse_vector("--up", o.up);
+    base.fov_y_degrees = o.fov;
+    if (o.eye.empty()) throw Error(ErrorKind::usage, "--target needs --eye");
+  } else {
+    base = parse_orbit(o.camera, bounds, o.fov);
+  }
+  if (!(o.fov > 0 && o.fov < 180)) throw Error(ErrorKind::usage, "--fov must be in (0, 180) degrees");
+
+  Renderer renderer(settings);
+  nlohmann::json report{
+      {"package", o.package}, {"mode", to_string(settings.mode)}, {"frames", nlohmann::json::array()}};
+  for (int f = 0; f < o.frames; ++f) {
+    Camera camera = base;
+    if (o.frames > 1) {
+      // A turntable: the eye turns about the vertical axis through the target.
+      const glm::dmat4 turn = glm::rotate(glm::dmat4(1), 2 * M_PI * f / o.frames, glm::dvec3(0, 1, 0));
+      camera.eye = base.target + glm::dvec3(turn * glm::dvec4(base.eye - base.target, 0));
+      camera.up = glm::dvec3(turn * glm::dvec4(base.up, 0));
+    }
+    renderer.settings().mode = settings.mode;
+    const FrameStats stats = renderer.render(scene, camera);
+    const FrameImages frame = renderer.read_back();
+    const std::filesystem::path image = o.frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
+    write_colour_image(frame, image);
+    nlohmann::json entry{{"image", image.string()}};
+    if (!o.aux.empty()) {
+      const std::filesystem::path aux = o.frames > 1 ? numbered_path(o.aux, f) : std::filesystem::path(o.aux);
+      write_aux_exr(frame, aux);
+      entry["aux"] = aux.string();
+    }
+    if (o.stats) entry["stats"] = stats_json(stats);
+    if (o.compare && settings.mode != RenderMode::mesh) {
+      renderer.settings().mode = RenderMode::mesh;
+      renderer.render(reference_scene, camera);
+      const FrameImages reference_frame = renderer.read_back();
+      const int level = stats.level >= 0 ? stats.level : static_cast<int>(object.levels().back());
+      entry["comparison"] = to_json(compare_frames(frame, reference_frame, object.cell_size_world(level)));
+    }
+    if (!global.json && !global.quiet) {
+      std::fprintf(stderr, "vxp render: frame %d of %d (%s) -> %s\n", f + 1, o.frames, to_string(settings.mode),
+                   image.string().c_str());
+      if (o.stats) print_stats(stats);
+      if (entry.contains("comparison"))
+        std::fprintf(stderr, "  versus the mesh: %s\n", entry["comparison"].dump().c_str());
+    }
+    report["frames"].push_back(entry);
+  }
+  if (global.json) std::cout << report.dump(2) << "\n";
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<RenderOptions>();
+  CLI::App* sub = app.add_subcommand("render", "Render a package headless (EGL) to PNG/EXR");
+  sub->add_option("package", o->package, "The .vxp package")->required();
+  sub->add_option("-o,--output", o->output, "Image to write (.png RGBA or .exr); numbered with --frames")
+      ->capture_default_str();
+  sub->add_option("--aux", o->aux, "Also write depth, normal, albedo and coverage as a float EXR");
+  sub->add_option("--size", o->size, "Image size WxH")->capture_default_str();
+  sub->add_option("--fov", o->fov, "Vertical field of view, degrees")->capture_default_str();
+  sub->add_option("--camera", o->camera,
+                  "orbit:YAW,PITCH[,DIST] around the object (degrees; DIST in bounding radii, default: fit)")
+      ->capture_default_str();
+  sub->add_option("--eye", o->eye, "Eye X,Y,Z in the package's object coordinates (instead of --camera)");
+  sub->add_option("--target", o->target, "Target X,Y,Z (default: the object's centre)");
+  sub->add_option("--up", o->up, "Up X,Y,Z")->capture_default_str();
+  sub->add_option("--frames", o->frames, "Turntable of N frames about the vertical axis")->capture_default_str();
+  sub->add_option("--mode", o->mode, "ssbvb, points, raytrace or mesh (needs --reference)")->capture_default_str();
+  sub->add_option("--lod", o->lod, "Level to draw, or auto (cells about a pixel at the nearest point)")
+      ->capture_default_str();
+  sub->add_option("--lookup", o->lookup, "Lookup back end: auto, sparse or paged")->capture_default_str();
+  sub->add_option("--reference", o->reference, "The source mesh (for --mode mesh and --compare)");
+  sub->add_flag("--compare", o->compare, "Also render --reference from the same camera and report the error");
+  sub->add_option("--smooth", o->smooth, "Screen-space normal smoothing: on or off")->capture_default_str();
+  sub->add_option("--smooth-max", o->smooth_max, "MaxI of the paper's Eq. 1: tap spacing in pixels up close")
+      ->capture_default_str();
+  sub->add_option("--smooth-min-dist", o->smooth_min_distance, "MinDist of Eq. 1, in bounding radii")
+      ->capture_default_str();
+  sub->add_option("--shading", o->shading, "lambert or blinn-phong")->capture_default_str();
+  sub->add_option("--background", o->background, "Background R,G,B in [0,1] (sRGB); PNG alpha is 0 there")
+      ->capture_default_str();
+  sub->add_option("--offset", o->offset, "Place the object at this world offset X,Y,Z (precision checks)")
+      ->capture_default_str();
+  sub->add_flag("--stats", o->stats, "GPU time per pass, CPU time, SSBVB and march counts, GPU memory");
+  sub->callback([o, &global] { run_render(*o, global); });
+}
+
+}  // namespace vxp::cli

@@ -1,0 +1,29 @@
+#include "reference_mesh.h"
+
+#include "tools/mesh_import/mesh_import.h"
+
+namespace vxp {
+
+MeshData load_reference_mesh(const std::filesystem::path& path) { return reference_mesh_of(import_mesh(path)); }
+
+MeshData reference_mesh_of(const TriangleSoup& soup) {
+  MeshData mesh;
+  mesh.corners = soup.corners;
+  mesh.colours.resize(soup.corners.size());
+  for (std::size_t t = 0; t < soup.triangle_count(); ++t) {
+    const Material& material = soup.materials[static_cast<std::size_t>(soup.material[t])];
+    for (int k = 0; k < 3; ++k) {
+      std::array<float, 3> colour = material.base_color_factor;
+      if (material.texture >= 0 && soup.has_uvs()) {
+        const auto& uv = soup.uvs[3 * t + k];
+        const auto texel = soup.textures[static_cast<std::size_t>(material.texture)].sample_bilinear(
+            uv[0], uv[1], material.wrap_s, material.wrap_t);
+        for (int c = 0; c < 3; ++c) colour[c] *= texel[c];
+      }
+      mesh.colours[3 * t + k] = colour;
+    }
+  }
+  return mesh;
+}
+
+}  // namespace vxp

@@ -11,36 +11,33 @@ layout(triangle_strip, max_vertices = 4) out;
 flat in uint v_point[];
 flat out uint g_point;
 
+#include "point_fetch.glsl"
+
 uniform mat4 model_view;
 uniform mat4 projection;
 uniform mat3 normal_to_view;
-uniform float cell_size;
 uniform float backface_cos;  // drop voxels whose normal faces away further than this (cosine, e.g. -0.3)
 
-struct DecodedPoint {
-  vec4 position;
-  vec4 normal;
-  vec4 uv_pad;
-  vec4 srgba;
-};
-layout(std430, binding = 1) readonly buffer DecodedPoints { DecodedPoint points[]; };
 layout(std430, binding = 4) buffer BillboardStats { uint billboards_emitted; };
 uniform bool count_billboards;
 
 void main() {
   uint id = v_point[0];
   if (id == 0xFFFFFFFFu) return;
-  DecodedPoint p = points[id];
-  vec3 centre = (model_view * vec4(p.position.xyz, 1.0)).xyz;
-  vec3 normal = normalize(normal_to_view * p.normal.xyz);
+  VoxelPoint p = fetch_point(id);
+  vec3 centre = (model_view * vec4(p.centre, 1.0)).xyz;
+  vec3 normal = normalize(normal_to_view * p.normal);
   if (dot(normal, normalize(-centre)) < backface_cos) return;
 
+  // The 8 corners in clip space from the centre and the three projected half edges: additions only.
   mat4 mvp = projection * model_view;
+  vec4 clip_centre = mvp * vec4(p.centre, 1.0);
+  vec4 half_x = mvp[0] * (0.5 * cell_size), half_y = mvp[1] * (0.5 * cell_size), half_z = mvp[2] * (0.5 * cell_size);
   vec2 lo = vec2(1e30), hi = vec2(-1e30);
   float z_near = 1.0;
   for (int i = 0; i < 8; ++i) {
-    vec3 corner = p.position.xyz + cell_size * (vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) - 0.5);
-    vec4 clip = mvp * vec4(corner, 1.0);
+    vec4 clip = clip_centre + ((i & 1) != 0 ? half_x : -half_x) + ((i & 2) != 0 ? half_y : -half_y) +
+                ((i & 4) != 0 ? half_z : -half_z);
     // A cube reaching behind the eye has no bounded projection; it is cut by the near plane anyway.
     if (clip.w <= 0.0) return;
     vec3 ndc = clip.xyz / clip.w;

@@ -42,21 +42,34 @@ MarchHit march_lookup(vec3 origin, vec3 direction, float t_begin, float t_end) {
   MarchHit hit = MarchHit(LOOKUP_EMPTY, t_begin, 0u);
   float t = t_begin;
   ivec3 cell = clamp(ivec3(floor(P + D * t)), ivec3(0), ivec3(lookup_grid_cells - 1));
+  // The page and block of the last step: consecutive cells mostly share them, so their page table and
+  // occupancy fetches are reused rather than repeated per cell.
+  ivec3 page = ivec3(-1), block = ivec3(-1);
+  uint slot = 0u;
+  bool block_occupied = false;
   // Every box left moves at least one axis one cell forward: 3 * cells steps bound any ray.
   uint max_steps = uint(3 * lookup_grid_cells + 3);
   while (hit.steps < max_steps) {
     if (t > t_end || any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, ivec3(lookup_grid_cells)))) break;
     ++hit.steps;
-    ivec3 page = cell >> lookup_page_shift;
-    ivec3 page_lo = page << lookup_page_shift;
-    uint slot = lookup_page_slot(page);
+    ivec3 cell_page = cell >> lookup_page_shift;
+    ivec3 page_lo = cell_page << lookup_page_shift;
+    if (cell_page != page) {
+      page = cell_page;
+      slot = lookup_page_slot(page);
+      block = ivec3(-1);
+    }
     if (slot == 0u) {
       march_leave_box(P, D, inv_D, page_lo, page_size, cell, t);
       continue;
     }
     ivec3 local = cell - page_lo;
-    ivec3 block = local >> lookup_block_shift;
-    if (!lookup_block_occupied(slot - 1u, block)) {
+    ivec3 cell_block = local >> lookup_block_shift;
+    if (cell_block != block) {
+      block = cell_block;
+      block_occupied = lookup_block_occupied(slot - 1u, block);
+    }
+    if (!block_occupied) {
       march_leave_box(P, D, inv_D, page_lo + (block << lookup_block_shift), block_size, cell, t);
       continue;
     }

@@ -9,6 +9,14 @@ uniform mat4 clip_to_normalized;  // inverse(projection * model_view), model = n
 uniform vec3 camera_normalized;   // the eye in normalized object space
 uniform ivec2 viewport_size;
 uniform float ray_t_near;         // t of the near plane along these rays: near / far
+// Compute passes run over the object's screen rectangle only: [pixel_rect.xy, pixel_rect.zw).
+uniform ivec4 pixel_rect;
+
+// The pixel of this invocation of a compute pass dispatched over pixel_rect, or ivec2(-1) outside it.
+ivec2 rect_pixel(uvec2 invocation) {
+  ivec2 pixel = ivec2(invocation) + pixel_rect.xy;
+  return all(lessThan(pixel, pixel_rect.zw)) ? pixel : ivec2(-1);
+}
 
 // The point of the far plane seen through `pixel_centre` (window coordinates, e.g. gl_FragCoord.xy).
 vec3 far_point_normalized(vec2 pixel_centre) {

@@ -1,7 +1,7 @@
 #version 450
 // Expands packed lod_points records into float attributes (cell centre in normalized object space
-// [-1,1]^3, normal, uv, colour): the vertex data of the `points` mode, built on the GPU from the bytes
-// the package stores, so the CPU never touches the points.
+// [-1,1]^3, normal, uv, colour) with the decoder the render passes use (point_record.glsl), so tests and
+// tools can check that decoder against the C++ one on every record.
 #include "point_record.glsl"
 
 layout(local_size_x = 64) in;

@@ -12,14 +12,14 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 2) buffer Ssbvb { uint slots[]; };  // point id per pixel, 0xFFFFFFFF = empty
 
 void main() {
-  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-  if (any(greaterThanEqual(pixel, viewport_size))) return;
+  // Pixels outside the object's screen rectangle are not traced: the renderer cleared their slots.
+  ivec2 pixel = rect_pixel(gl_GlobalInvocationID.xy);
+  if (pixel.x < 0) return;
   vec3 origin, direction;
   pixel_ray(vec2(pixel) + 0.5, origin, direction);
   uint point_id, steps;
   float t_hit;
-  // t from the near plane to the far plane (t = 1), as the filter marches. Every pixel writes its slot, a
-  // miss included, so the buffer needs no clear pass in this mode.
+  // t from the near plane to the far plane (t = 1), as the filter marches.
   bool hit = svo_first_hit(origin, direction, ray_t_near, 1.0, point_id, t_hit, steps);
   slots[pixel.y * viewport_size.x + pixel.x] = hit ? point_id : 0xFFFFFFFFu;
   // As in the SSBVB filter: the steps of the filled slots, so the two modes' counts compare.

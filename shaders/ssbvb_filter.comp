@@ -12,15 +12,24 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-layout(binding = 0) uniform sampler2D proxy_entry;  // xyz normalized entry, w: +1 front face, -1 back face, 0 none
+// xyz normalized entry, w: +1 front face, -1 back face, 0 none. An image, as in the paper's Listing 1:
+// llvmpipe's sampler path costs as much as the whole march here.
+layout(rgba32f, binding = 0) readonly uniform image2D proxy_entry;
 layout(std430, binding = 2) writeonly buffer Ssbvb { uint slots[]; };
+// The filled slots' ids, appended in any order, and the indirect draw command whose vertex count they
+// advance: the billboard pass then runs once per filled slot instead of once per pixel (DESIGN.md,
+// "Measured on these machines"). Only written when `append_filled` is set.
+layout(std430, binding = 7) writeonly buffer FilledSlots { uint filled_ids[]; };
+layout(std430, binding = 8) buffer FilledDraw { uint filled_count, instance_count, first_vertex, base_instance; };
+uniform bool append_filled;
 
 void main() {
-  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-  if (any(greaterThanEqual(pixel, viewport_size))) return;
+  // Slots outside the object's screen rectangle were cleared before the dispatch; these are cleared here.
+  ivec2 pixel = rect_pixel(gl_GlobalInvocationID.xy);
+  if (pixel.x < 0) return;
   int slot = pixel.y * viewport_size.x + pixel.x;
   slots[slot] = LOOKUP_EMPTY;
-  vec4 entry = texelFetch(proxy_entry, pixel, 0);
+  vec4 entry = imageLoad(proxy_entry, pixel);
   if (entry.w == 0.0) return;
 
   vec3 origin, direction;
@@ -41,5 +50,6 @@ void main() {
   MarchHit hit = march_lookup(origin, direction, t_begin, t_end);
   if (hit.point == LOOKUP_EMPTY) return;
   slots[slot] = hit.point;
+  if (append_filled) filled_ids[atomicAdd(filled_count, 1u)] = hit.point;
   if (count_steps) record_march(hit.steps);
 }

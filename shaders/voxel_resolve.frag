@@ -8,5 +8,5 @@ layout(std430, binding = 2) readonly buffer Ssbvb { uint slots[]; };
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   uint id = slots[pixel.y * viewport_size.x + pixel.x];
-  if (id == 0xFFFFFFFFu || !write_voxel_fragment(id)) discard;
+  if (id == 0xFFFFFFFFu || !write_voxel_fragment(fetch_point(id))) discard;
 }

@@ -4,42 +4,34 @@
 // The depth is where the ray crosses the voxel's surface element (the plane through the cell centre normal
 // to the voxel's normal), kept inside the cube: the surface passes through the cell near that plane, so the
 // depth is a fraction of a cell from the source surface, where the cube's front face is up to a diagonal
-// off. Needs pixel_ray.glsl and gbuffer_outputs.glsl.
+// off. Needs pixel_ray.glsl and gbuffer_outputs.glsl included first.
+
+#include "point_fetch.glsl"
 
 uniform mat4 model_view;
 uniform mat4 projection;
 uniform mat3 normal_to_view;
-uniform float cell_size;  // edge of a cell of the drawn level, normalized units (2 / 2^level)
 
-struct DecodedPoint {
-  vec4 position;  // xyz cell centre (normalized), w material
-  vec4 normal;
-  vec4 uv_pad;
-  vec4 srgba;
-};
-layout(std430, binding = 1) readonly buffer DecodedPoints { DecodedPoint points[]; };
-
-// Writes the G-buffer for point `id` at this fragment, or returns false if the pixel ray misses its cube
+// Writes the G-buffer for point `p` at this fragment, or returns false if the pixel ray misses its cube
 // (or meets it only before the near plane).
-bool write_voxel_fragment(uint id) {
-  DecodedPoint p = points[id];
+bool write_voxel_fragment(VoxelPoint p) {
   vec3 origin, direction;
   pixel_ray(gl_FragCoord.xy, origin, direction);
   direction = nudge_direction(direction);
   // A hair larger than the cell, so rays through a shared face find one of the two cubes despite rounding.
   vec3 half_extent = vec3(cell_size * (0.5 + 1e-5));
-  vec2 t = ray_box(origin, 1.0 / direction, p.position.xyz - half_extent, p.position.xyz + half_extent);
+  vec2 t = ray_box(origin, 1.0 / direction, p.centre - half_extent, p.centre + half_extent);
   if (t.x > t.y || t.y < ray_t_near) return false;
   float t_enter = max(t.x, ray_t_near);
   // A ray parallel to the plane (denominator 0) gives +-inf or NaN; clamp sends it to the cube's faces.
-  float t_plane = dot(p.position.xyz - origin, p.normal.xyz) / dot(direction, p.normal.xyz);
+  float t_plane = dot(p.centre - origin, p.normal) / dot(direction, p.normal);
   float t_surface = isnan(t_plane) ? t_enter : clamp(t_plane, t_enter, t.y);
   vec3 surface = origin + direction * t_surface;
   vec4 view = model_view * vec4(surface, 1.0);
   vec4 clip = projection * view;
   gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
-  gbuffer_albedo = vec4(srgb_to_linear(p.srgba.rgb), 1.0);
+  gbuffer_albedo = vec4(srgb_to_linear(p.srgb), 1.0);
   gbuffer_position = vec4(view.xyz, -view.z);
-  gbuffer_normal = vec4(normalize(normal_to_view * p.normal.xyz), GBUFFER_VOXEL);
+  gbuffer_normal = vec4(normalize(normal_to_view * p.normal), GBUFFER_VOXEL);
   return true;
 }

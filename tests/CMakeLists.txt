@@ -22,7 +22,7 @@ vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
-  SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+  SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/render_cli_test.cpp LIBS vxp_inspect vxp_openimageio)
 vxp_add_test(svo_tests LABEL tools
   SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp svo/package_stages_test.cpp
           voxelize/analytic_meshes.cpp

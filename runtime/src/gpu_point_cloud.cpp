@@ -21,36 +21,42 @@ GpuPointCloud::GpuPointCloud(const PackageReader& reader, std::uint32_t level) :
   if (count_ > 0xFFFFFFFEull)
     throw_bad_input(reader.path(), section->label(), "more than 2^32 - 2 points in one level");
 
+  GLint max_texels = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
+  if (count_ * 5 > static_cast<std::uint64_t>(max_texels))
+    throw Error(ErrorKind::environment, reader.where(*section) + ": " + std::to_string(count_) +
+                                            " points are more than this driver's buffer textures hold (" +
+                                            std::to_string(max_texels / 5) + "); draw a coarser level (--lod)");
+  bytes_ = std::max<std::uint64_t>(raw.size(), 20);
   glCreateBuffers(1, &records_);
-  glNamedBufferStorage(records_, static_cast<GLsizeiptr>(std::max<std::uint64_t>(raw.size(), 4)), raw.data(), 0);
-  glCreateBuffers(1, &decoded_);
-  glNamedBufferStorage(decoded_, static_cast<GLsizeiptr>(std::max<std::uint64_t>(count_, 1) * sizeof(GpuDecodedPoint)),
-                       nullptr, 0);
-  check_gl("glNamedBufferStorage(point cloud)");
-  if (count_ == 0) return;
-
-  // Compiled per upload: a program belongs to one context, and a level is uploaded once per load.
-  const ShaderProgram decode({"points_decode.comp"});
-  decode.use();
-  glUniform1ui(decode.uniform("point_count"), static_cast<GLuint>(count_));
-  glUniform1ui(decode.uniform("level"), level);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, records_);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, decoded_);
-  glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);
-  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-  check_gl("glDispatchCompute(points_decode)");
+  glNamedBufferStorage(records_, static_cast<GLsizeiptr>(bytes_), raw.empty() ? nullptr : raw.data(), 0);
+  glCreateTextures(GL_TEXTURE_BUFFER, 1, &texture_);
+  glTextureBuffer(texture_, GL_R32UI, records_);
+  check_gl("glTextureBuffer(point records)");
 }
 
 GpuPointCloud::~GpuPointCloud() {
-  const GLuint buffers[2] = {records_, decoded_};
-  glDeleteBuffers(2, buffers);
+  glDeleteTextures(1, &texture_);
+  glDeleteBuffers(1, &records_);
 }
 
 std::vector<GpuDecodedPoint> GpuPointCloud::download_decoded() const {
   std::vector<GpuDecodedPoint> out(count_);
   if (count_ == 0) return out;
-  glGetNamedBufferSubData(decoded_, 0, static_cast<GLsizeiptr>(out.size() * sizeof(GpuDecodedPoint)), out.data());
-  check_gl("glGetNamedBufferSubData(decoded points)");
+  GLuint decoded = 0;
+  glCreateBuffers(1, &decoded);
+  glNamedBufferStorage(decoded, static_cast<GLsizeiptr>(count_ * sizeof(GpuDecodedPoint)), nullptr, 0);
+  const ShaderProgram decode({"points_decode.comp"});
+  decode.use();
+  glUniform1ui(decode.uniform("point_count"), static_cast<GLuint>(count_));
+  glUniform1ui(decode.uniform("level"), level_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, records_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, decoded);
+  glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetNamedBufferSubData(decoded, 0, static_cast<GLsizeiptr>(out.size() * sizeof(GpuDecodedPoint)), out.data());
+  glDeleteBuffers(1, &decoded);
+  check_gl("points_decode");
   return out;
 }
 

@@ -98,6 +98,31 @@ glm::vec3 srgb_to_linear(glm::vec3 c) {
   return c;
 }
 
+// The pixels [x0, y0) .. [x1, y1) that the box [-1,1]^3 of the object can cover: the bounding rectangle of
+// its projected corners, a pixel wider, or the whole viewport when the box reaches behind the eye.
+glm::ivec4 screen_rect(const ObjectMatrices& m, int width, int height) {
+  const glm::mat4 mvp = m.projection * m.model_view;
+  glm::vec2 lo(INFINITY), hi(-INFINITY);
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec4 c = mvp * glm::vec4(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1, 1);
+    if (c.w <= 0) return {0, 0, width, height};
+    lo = glm::min(lo, glm::vec2(c) / c.w);
+    hi = glm::max(hi, glm::vec2(c) / c.w);
+  }
+  const glm::vec2 size(width, height);
+  const glm::vec2 p0 = glm::floor((lo * 0.5f + 0.5f) * size) - 1.0f, p1 = glm::ceil((hi * 0.5f + 0.5f) * size) + 1.0f;
+  const glm::ivec2 a = glm::clamp(glm::ivec2(p0), glm::ivec2(0), glm::ivec2(width, height));
+  const glm::ivec2 b = glm::clamp(glm::ivec2(p1), a, glm::ivec2(width, height));
+  return {a.x, a.y, b.x, b.y};
+}
+
+// Dispatches a pixel pass of 8x8 groups over `rect` (see rect_pixel in pixel_ray.glsl).
+void dispatch_over(const ShaderProgram& p, const glm::ivec4& rect) {
+  glUniform4i(p.uniform("pixel_rect"), rect.x, rect.y, rect.z, rect.w);
+  const int w = rect.z - rect.x, h = rect.w - rect.y;
+  if (w > 0 && h > 0) glDispatchCompute((w + 7) / 8, (h + 7) / 8, 1);
+}
+
 // True when the box [-1,1]^3 of the object lies wholly outside one plane of the view frustum.
 bool outside_frustum(const ObjectMatrices& m) {
   const glm::mat4 mvp = m.projection * m.model_view;
@@ -119,7 +144,7 @@ struct Renderer::Targets {
   GLuint albedo, position, normal, smoothed, depth_stencil, colour;
   GLuint entry, world, prepass_depth;
   GLuint gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
-  GLuint ssbvb, march_stats, billboard_stats;
+  GLuint ssbvb, march_stats, billboard_stats, filled_ids, filled_draw;
   GLuint empty_vertex_array;
 
   Targets(int w, int h) : width(w), height(h) {
@@ -138,6 +163,10 @@ struct Renderer::Targets {
     prepass_fbo = make_framebuffer({entry, world}, prepass_depth, GL_DEPTH_ATTACHMENT);
     glCreateBuffers(1, &ssbvb);
     glNamedBufferStorage(ssbvb, GLsizeiptr(w) * h * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &filled_ids);
+    glNamedBufferStorage(filled_ids, GLsizeiptr(w) * h * 4, nullptr, 0);
+    glCreateBuffers(1, &filled_draw);
+    glNamedBufferStorage(filled_draw, 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &march_stats);
     glNamedBufferStorage(march_stats, 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
     glCreateBuffers(1, &billboard_stats);
@@ -150,13 +179,13 @@ struct Renderer::Targets {
     glDeleteTextures(std::size(textures), textures);
     const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
     glDeleteFramebuffers(std::size(fbos), fbos);
-    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats};
+    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats, filled_ids, filled_draw};
     glDeleteBuffers(std::size(buffers), buffers);
     glDeleteVertexArrays(1, &empty_vertex_array);
   }
   std::uint64_t bytes() const {
-    // 16+16+8+8+8+8+16+16+4 bytes of targets a pixel, and a u32 SSBVB slot.
-    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4);
+    // 8+16+8+8+8+4+16+16+4 bytes of targets a pixel, a u32 SSBVB slot and a u32 filled-slot entry.
+    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4);
   }
 };
 
@@ -382,6 +411,11 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     return;
   }
   const std::uint32_t level = choose_level(object, camera);
+  const glm::ivec4 rect = screen_rect(m, t.width, t.height);
+  if (settings_.mode == RenderMode::ssbvb || settings_.mode == RenderMode::raytrace) {
+    const std::uint32_t empty = 0xFFFFFFFFu;  // the empty slot (lookup.glsl LOOKUP_EMPTY)
+    glClearNamedBufferData(t.ssbvb, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &empty);
+  }
   if (stats.level < 0) stats.level = static_cast<int>(level);
   const GpuPointCloud& points = object.points(level);
   const float cell_size = static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(level)));
@@ -413,11 +447,16 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     set_object_uniforms(filter, m, t.width, t.height);
     lookup.bind(filter);
     glUniform1i(filter.uniform("count_steps"), settings_.stats);
-    glBindTextureUnit(0, t.entry);
+    glUniform1i(filter.uniform("append_filled"), settings_.draw_filled_slots_only);
+    const GLuint draw_command[4] = {0, 1, 0, 0};  // vertex count, instances, first vertex, base instance
+    glNamedBufferSubData(t.filled_draw, 0, sizeof draw_command, draw_command);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, t.filled_ids);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, t.filled_draw);
+    glBindImageTexture(0, t.entry, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);
-    glDispatchCompute((t.width + 7) / 8, (t.height + 7) / 8, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    dispatch_over(filter, rect);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
     end_pass();
     check_gl("SSBVB filter");
   } else if (settings_.mode == RenderMode::raytrace) {
@@ -432,7 +471,7 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     svo.bind(p);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);
-    glDispatchCompute((t.width + 7) / 8, (t.height + 7) / 8, 1);
+    dispatch_over(p, rect);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     end_pass();
     check_gl("SVO ray tracer");
@@ -442,7 +481,7 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
   glEnable(GL_DEPTH_TEST);
   glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
   glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, points.decoded_buffer());
+  glBindTextureUnit(3, points.records_texture());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
   glBindVertexArray(t.empty_vertex_array);
   if (settings_.mode == RenderMode::raytrace) {
@@ -468,9 +507,17 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
   set_uniform(p, "backface_cos", from_ssbvb ? -2.0f : settings_.backface_cos);
   glUniform1i(p.uniform("count_billboards"), settings_.stats);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, t.billboard_stats);
-  glUniform1i(p.uniform("from_ssbvb"), from_ssbvb);
-  const std::uint64_t count = from_ssbvb ? std::uint64_t(t.width) * t.height : points.size();
-  if (count > 0) glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(count));
+  if (from_ssbvb && settings_.draw_filled_slots_only) {
+    glUniform1i(p.uniform("id_source"), 2);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, t.filled_ids);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, t.filled_draw);
+    glDrawArraysIndirect(GL_POINTS, nullptr);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+  } else {
+    glUniform1i(p.uniform("id_source"), from_ssbvb ? 1 : 0);
+    const std::uint64_t count = from_ssbvb ? std::uint64_t(t.width) * t.height : points.size();
+    if (count > 0) glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(count));
+  }
   end_pass();
   check_gl("billboard pass");
 }

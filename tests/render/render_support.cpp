@@ -25,7 +25,8 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
     // Packages of earlier builds are stale: remove them once, when this build's folder is made.
     std::error_code ignored;
     for (const auto& entry : std::filesystem::directory_iterator(root, ignored))
-      if (entry.path().filename().string().rfind("render-packages-", 0) == 0) std::filesystem::remove_all(entry, ignored);
+      if (entry.path().filename().string().rfind("render-packages-", 0) == 0)
+        std::filesystem::remove_all(entry, ignored);
   }
   std::filesystem::create_directories(dir);
   const auto path = dir / (name + "-L" + std::to_string(level) + ".vxp");

@@ -31,7 +31,7 @@ TEST(GpuPointCloud, DecodesEveryRecordAsTheCppDecoderDoes) {
     ASSERT_NEAR(decoded[i].srgba.r * 255.0f, float(cpu.srgba.r), 1e-3f);
     ASSERT_NEAR(decoded[i].srgba.b * 255.0f, float(cpu.srgba.b), 1e-3f);
   }
-  EXPECT_EQ(cloud.gpu_bytes(), points.size() * (20 + 64));
+  EXPECT_EQ(cloud.gpu_bytes(), points.size() * 20);
 }
 
 TEST(GpuPointCloud, AMissingLevelIsBadInput) {

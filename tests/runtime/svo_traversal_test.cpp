@@ -801,6 +801,8 @@ TEST(SvoTraversal, RaytraceFillsThePixelsTheReferenceHits) {
                             &clip_to_normalized[0][0]);
   glProgramUniform3f(program.id(), program.uniform("camera_normalized"), float(eye.x), float(eye.y), float(eye.z));
   glProgramUniform2i(program.id(), program.uniform("viewport_size"), size, size);
+  // The whole image: the renderer narrows this to the object's screen rectangle, this test does not.
+  glProgramUniform4i(program.id(), program.uniform("pixel_rect"), 0, 0, size, size);
   glProgramUniform1i(program.id(), program.uniform("count_steps"), 1);
   GLuint buffers[2];
   glCreateBuffers(2, buffers);

@@ -1,7 +1,7 @@
 // vxp render: render a package headless (EGL) with the SSBVB renderer or one of its baselines, and write the
 // image (PNG/EXR), optionally the G-buffer (--aux), per-pass statistics (--stats) and the error against the
 // source mesh (--reference with --compare).
-#include <chrono>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -36,6 +36,7 @@ struct RenderOptions {
   std::string lookup = "auto";
   std::string reference;
   bool compare = false;
+  std::string billboards = "filled";
   std::string smooth = "on";
   float smooth_max = 2.0f;
   float smooth_min_distance = 0.0f;
@@ -43,6 +44,7 @@ struct RenderOptions {
   std::string background = "0,0,0";
   std::string offset = "0,0,0";
   bool stats = false;
+  int repeat = 1;
 };
 
 std::vector<double> parse_numbers(const std::string& option, const std::string& text, std::size_t count) {
@@ -87,6 +89,9 @@ RenderSettings settings_from(const RenderOptions& o) {
     s.lod = static_cast<int>(level);
   }
   s.lookup = parse_lookup_backend(o.lookup);
+  if (o.billboards != "filled" && o.billboards != "all")
+    throw Error(ErrorKind::usage, "--billboards '" + o.billboards + "': expected filled or all");
+  s.draw_filled_slots_only = o.billboards == "filled";
   if (o.smooth != "on" && o.smooth != "off")
     throw Error(ErrorKind::usage, "--smooth '" + o.smooth + "': expected on or off");
   s.smoothing = o.smooth == "on";
@@ -132,13 +137,40 @@ void print_stats(const FrameStats& stats) {
   std::fprintf(stderr, "\n");
 }
 
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
+}
+
+// `count` more renders of the same frame; their times replaced by the medians (counts are the same each time).
+FrameStats median_of_repeats(Renderer& renderer, const Scene& scene, const Camera& camera, int count) {
+  std::vector<FrameStats> runs;
+  for (int i = 0; i < count; ++i) runs.push_back(renderer.render(scene, camera));
+  FrameStats result = runs.back();
+  auto median_over = [&](auto get) {
+    std::vector<double> values;
+    for (const FrameStats& run : runs) values.push_back(get(run));
+    return median(values);
+  };
+  result.cpu_ms = median_over([](const FrameStats& s) { return s.cpu_ms; });
+  result.gpu_total_ms = median_over([](const FrameStats& s) { return s.gpu_total_ms; });
+  for (std::size_t p = 0; p < result.gpu_ms.size(); ++p)
+    result.gpu_ms[p].second = median_over([p](const FrameStats& s) { return s.gpu_ms[p].second; });
+  return result;
+}
+
 void run_render(const RenderOptions& o, const GlobalOptions& global) {
   RenderSettings settings = settings_from(o);
   if (o.frames < 1) throw Error(ErrorKind::usage, "--frames must be at least 1");
+  if (o.repeat < 1) throw Error(ErrorKind::usage, "--repeat must be at least 1");
   if (settings.mode == RenderMode::mesh && o.reference.empty())
     throw Error(ErrorKind::usage, "--mode mesh draws the source triangles: give them with --reference MESHFILE");
   if (o.compare && o.reference.empty()) throw Error(ErrorKind::usage, "--compare needs --reference MESHFILE");
   const glm::dmat4 placement = glm::translate(glm::dmat4(1), parse_vector("--offset", o.offset));
+  // Refuse unwritable outputs before minutes of loading and rendering, and before any file is written.
+  check_image_path("-o", o.output, false);
+  if (!o.aux.empty()) check_image_path("--aux", o.aux, true);
 
   GlContext context;
   if (global.verbose)
@@ -182,7 +214,8 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
       camera.up = glm::dvec3(turn * glm::dvec4(base.up, 0));
     }
     renderer.settings().mode = settings.mode;
-    const FrameStats stats = renderer.render(scene, camera);
+    FrameStats stats = renderer.render(scene, camera);
+    if (o.repeat > 1) stats = median_of_repeats(renderer, scene, camera, o.repeat - 1);
     const FrameImages frame = renderer.read_back();
     const std::filesystem::path image = o.frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
     write_colour_image(frame, image);
@@ -234,6 +267,9 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--lod", o->lod, "Level to draw, or auto (cells about a pixel at the nearest point)")
       ->capture_default_str();
   sub->add_option("--lookup", o->lookup, "Lookup back end: auto, sparse or paged")->capture_default_str();
+  sub->add_option("--billboards", o->billboards,
+                  "ssbvb: draw the filled slots (compacted by the filter) or all W x H slots (the paper's draw)")
+      ->capture_default_str();
   sub->add_option("--reference", o->reference, "The source mesh (for --mode mesh and --compare)");
   sub->add_flag("--compare", o->compare, "Also render --reference from the same camera and report the error");
   sub->add_option("--smooth", o->smooth, "Screen-space normal smoothing: on or off")->capture_default_str();
@@ -247,6 +283,10 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--offset", o->offset, "Place the object at this world offset X,Y,Z (precision checks)")
       ->capture_default_str();
   sub->add_flag("--stats", o->stats, "GPU time per pass, CPU time, SSBVB and march counts, GPU memory");
+  sub->add_option("--repeat", o->repeat,
+                  "Render each frame N times; --stats reports the median of each time over repeats 2..N (the "
+                  "first pays for shader compilation and uploads)")
+      ->capture_default_str();
   sub->callback([o, &global] { run_render(*o, global); });
 }
 

@@ -68,6 +68,17 @@ void write_aux_exr(const FrameImages& frame, const std::filesystem::path& path) 
   write_image(path, spec, pixels.data());
 }
 
+void check_image_path(const std::string& option, const std::filesystem::path& path, bool exr_only) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && (exr_only || ext != ".png"))
+    throw Error(ErrorKind::usage,
+                option + " " + path.string() + ": expected a " + (exr_only ? ".exr" : ".png or .exr") + " file name");
+  const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  if (!std::filesystem::is_directory(folder))
+    throw Error(ErrorKind::environment,
+                option + " " + path.string() + ": the folder " + folder.string() + " does not exist");
+}
+
 std::filesystem::path numbered_path(const std::filesystem::path& path, int frame) {
   char suffix[16];
   std::snprintf(suffix, sizeof suffix, "_%04d", frame);

@@ -16,6 +16,11 @@ void write_colour_image(const FrameImages& frame, const std::filesystem::path& p
 // albedo.R albedo.G albedo.B (linear), coverage (0 nothing, 1 triangle, 2 voxel); float32.
 void write_aux_exr(const FrameImages& frame, const std::filesystem::path& path);
 
+// Checks, before any rendering, that `path` can be written as `option` asks: a .png or .exr colour image
+// (`exr_only`: an .exr) in an existing folder. Throws vxp::Error: usage for the extension, environment for
+// a folder that does not exist.
+void check_image_path(const std::string& option, const std::filesystem::path& path, bool exr_only);
+
 // "out.png" with frame 3 of a turntable -> "out_0003.png".
 std::filesystem::path numbered_path(const std::filesystem::path& path, int frame);
 

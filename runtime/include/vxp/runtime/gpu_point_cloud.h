@@ -1,5 +1,7 @@
 // The voxel point cloud of one level on the GPU: the package's lod_points records uploaded as they are
-// stored (20 bytes a point), and expanded by the points_decode compute pass into float attributes.
+// stored (20 bytes a point) and read by the render passes through a buffer texture (shaders/point_fetch.glsl),
+// which decode each record where they use it. download_decoded() runs the points_decode compute pass, the
+// same GLSL decoder, into float attributes for tests and tools.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +24,8 @@ struct GpuDecodedPoint {
 class GpuPointCloud {
  public:
   // Reads only lod_points[level] of the package (checksum verified) and uploads it; needs a current
-  // GL 4.5 context. Throws vxp::Error: bad_input for a missing or damaged section, environment for GL.
+  // GL 4.5 context. Throws vxp::Error: bad_input for a missing or damaged section, environment for GL
+  // (more points than the driver's largest buffer texture holds: GL_MAX_TEXTURE_BUFFER_SIZE / 5).
   GpuPointCloud(const PackageReader& reader, std::uint32_t level);
   ~GpuPointCloud();
   GpuPointCloud(const GpuPointCloud&) = delete;
@@ -30,18 +33,20 @@ class GpuPointCloud {
 
   std::uint64_t size() const { return count_; }
   std::uint32_t level() const { return level_; }
-  unsigned records_buffer() const { return records_; }  // SSBO of packed records
-  unsigned decoded_buffer() const { return decoded_; }  // SSBO of GpuDecodedPoint
-  std::uint64_t gpu_bytes() const { return count_ * (20 + sizeof(GpuDecodedPoint)); }
+  unsigned records_buffer() const { return records_; }   // the packed records
+  unsigned records_texture() const { return texture_; }  // R32UI buffer texture over them, 5 texels a point
+  std::uint64_t gpu_bytes() const { return bytes_; }
 
-  // Reads the decoded attributes back (for tests and tools; slow, synchronizes).
+  // Decodes every record on the GPU and reads the float attributes back (for tests and tools; slow,
+  // synchronizes, allocates 64 bytes a point for the call).
   std::vector<GpuDecodedPoint> download_decoded() const;
 
  private:
   std::uint64_t count_ = 0;
   std::uint32_t level_ = 0;
+  std::uint64_t bytes_ = 0;
   unsigned records_ = 0;
-  unsigned decoded_ = 0;
+  unsigned texture_ = 0;
 };
 
 }  // namespace vxp

@@ -7,19 +7,21 @@
 //          an empty page (the page table says it is empty first), so uncommitted texels are never read
 //          and no residency query (GL_EXT_sparse_texture2) is needed.
 // Both keep, per non-empty page, a bit per block of cells (coarse_occupancy) so the march also skips the
-// empty blocks inside a page.
+// empty blocks inside a page, and a bit per cell, so it reads the id texture only for the cell it hits: on
+// llvmpipe a 3D texel fetch costs several times a buffer read, and the march tests many empty cells.
 
 const uint LOOKUP_EMPTY = 0xFFFFFFFFu;
 
 layout(binding = 4) uniform usampler3D lookup_page_table;
 layout(binding = 5) uniform usampler3D lookup_cells;  // paged: the brick pool; sparse: the whole table
-layout(std430, binding = 5) readonly buffer LookupOccupancy { uint lookup_block_words[]; };
+layout(std430, binding = 5) readonly buffer LookupOccupancy { uint lookup_occupancy[]; };
 
 uniform int lookup_grid_cells;          // cells per axis at this level (2^level)
 uniform ivec3 lookup_page_shift;        // log2 of the page size per axis
 uniform ivec3 lookup_block_shift;       // log2 of the block size per axis (at most the page size)
 uniform ivec3 lookup_blocks_per_page;   // page size / block size per axis
-uniform int lookup_words_per_page;      // 32-bit occupancy words per page
+uniform int lookup_words_per_page;      // 32-bit occupancy words per page: block bits, then cell bits
+uniform int lookup_block_words;         // of which the block bits take this many
 uniform ivec2 lookup_pool_bricks;       // paged: bricks per pool row (x) and per pool layer (x * y)
 
 // Slot + 1 of the page holding `page` (page coordinates), 0 when the page is empty (not stored).
@@ -27,7 +29,15 @@ uint lookup_page_slot(ivec3 page) { return texelFetch(lookup_page_table, page, 0
 
 bool lookup_block_occupied(uint slot, ivec3 block) {
   int bit = (block.z * lookup_blocks_per_page.y + block.y) * lookup_blocks_per_page.x + block.x;
-  uint word = lookup_block_words[int(slot) * lookup_words_per_page + (bit >> 5)];
+  uint word = lookup_occupancy[int(slot) * lookup_words_per_page + (bit >> 5)];
+  return (word & (1u << uint(bit & 31))) != 0u;
+}
+
+// Whether the cell at `local` (inside its page) holds a point; the cells numbered x fastest, as in the page.
+bool lookup_cell_occupied(uint slot, ivec3 local) {
+  ivec3 size = ivec3(1) << lookup_page_shift;
+  int bit = (local.z * size.y + local.y) * size.x + local.x;
+  uint word = lookup_occupancy[int(slot) * lookup_words_per_page + lookup_block_words + (bit >> 5)];
   return (word & (1u << uint(bit & 31))) != 0u;
 }
 

@@ -73,9 +73,8 @@ MarchHit march_lookup(vec3 origin, vec3 direction, float t_begin, float t_end) {
       march_leave_box(P, D, inv_D, page_lo + (block << lookup_block_shift), block_size, cell, t);
       continue;
     }
-    uint id = lookup_stored_cell(slot - 1u, cell, local);
-    if (id != LOOKUP_EMPTY) {
-      hit.point = id;
+    if (lookup_cell_occupied(slot - 1u, local)) {
+      hit.point = lookup_stored_cell(slot - 1u, cell, local);
       hit.t = t;
       break;
     }

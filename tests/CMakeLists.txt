@@ -32,8 +32,8 @@ vxp_add_test(proxy_tests LABEL tools
 vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
-          voxelize/analytic_meshes.cpp
-  LIBS vxp_render_tools vxp_package_stages vxp_mesh_import)
+          render/bench_test.cpp voxelize/analytic_meshes.cpp
+  LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)

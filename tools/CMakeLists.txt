@@ -15,6 +15,7 @@ add_subdirectory(voxelize)
 add_subdirectory(svo)
 add_subdirectory(proxy)
 add_subdirectory(render)
+add_subdirectory(bench)
 
 add_executable(vxp
   cli/main.cpp
@@ -24,8 +25,10 @@ add_executable(vxp
   cli/command_package_stages.cpp
   cli/command_render.cpp
   cli/stage_options.cpp
-  cli/command_pending.cpp)
-target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_tool_common CLI11::CLI11 vxp_warnings)
+  cli/command_bench.cpp)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_bench vxp_tool_common CLI11::CLI11 vxp_warnings)
+# vxp bench --plot runs scripts/plot-bench from the source tree.
+target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS vxp)
 
 # OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour

@@ -72,7 +72,9 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
   }
   const std::uint32_t blocks =
       (page_[0] >> block_shift_[0]) * (page_[1] >> block_shift_[1]) * (page_[2] >> block_shift_[2]);
-  words_per_page_ = (blocks + 31) / 32;
+  block_words_ = (blocks + 31) / 32;
+  const std::uint32_t cells_per_page = page_[0] * page_[1] * page_[2];
+  words_per_page_ = block_words_ + (cells_per_page + 31) / 32;
   const auto& entries = pages.entries();
   const std::uint64_t slots = entries.size();
   const GLint max_3d = gl_integer(GL_MAX_3D_TEXTURE_SIZE);
@@ -177,7 +179,9 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
     }
   }
 
-  // Upload every stored page, and its block bits computed from the cells just decoded.
+  // Upload every stored page, and its block and cell bits computed from the cells just decoded (the
+  // package's coarse_occupancy holds the same block bits; deriving them here costs one pass over a page
+  // that is decoded anyway, and the cell bits are not stored).
   std::vector<std::uint32_t> occupancy(std::max<std::uint64_t>(slots, 1) * words_per_page_, 0);
   const std::uint32_t bx = page_[0] >> block_shift_[0], by = page_[1] >> block_shift_[1];
   for (std::size_t s = 0; s < entries.size(); ++s) {
@@ -186,10 +190,11 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
     for (std::uint32_t z = 0; z < page_[2]; ++z)
       for (std::uint32_t y = 0; y < page_[1]; ++y)
         for (std::uint32_t x = 0; x < page_[0]; ++x)
-          if (cells[(std::size_t(z) * page_[1] + y) * page_[0] + x] != kEmptyCell) {
+          if (const std::size_t c = (std::size_t(z) * page_[1] + y) * page_[0] + x; cells[c] != kEmptyCell) {
             const std::uint32_t bit =
                 ((z >> block_shift_[2]) * by + (y >> block_shift_[1])) * bx + (x >> block_shift_[0]);
             occupancy[s * words_per_page_ + bit / 32] |= 1u << (bit % 32);
+            occupancy[s * words_per_page_ + block_words_ + c / 32] |= 1u << (c % 32);
           }
     std::uint32_t at[3];
     if (backend_ == LookupBackend::paged) {
@@ -231,6 +236,7 @@ void GpuLookupTable::bind(const ShaderProgram& program) const {
   glUniform3i(program.uniform("lookup_blocks_per_page"), page_[0] >> block_shift_[0], page_[1] >> block_shift_[1],
               page_[2] >> block_shift_[2]);
   glUniform1i(program.uniform("lookup_words_per_page"), static_cast<GLint>(words_per_page_));
+  glUniform1i(program.uniform("lookup_block_words"), static_cast<GLint>(block_words_));
   glUniform2i(program.uniform("lookup_pool_bricks"), pool_bricks_[0], pool_bricks_[1]);
 }
 

@@ -26,8 +26,4 @@ void add_inspect_command(CLI::App& app, const GlobalOptions& global);
 void add_render_command(CLI::App& app, const GlobalOptions& global);
 void add_bench_command(CLI::App& app, const GlobalOptions& global);
 
-// Registers a subcommand whose implementation has not landed: it has --help and says plainly, with
-// the issue that brings it, that it is not available (exit code 1).
-CLI::App* add_pending_command(CLI::App& app, const char* name, const char* description, const char* issue);
-
 }  // namespace vxp::cli

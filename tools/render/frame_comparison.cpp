@@ -73,6 +73,9 @@ FrameComparison compare_frames(const FrameImages& frame, const FrameImages& refe
   c.silhouette_iou = either ? double(both) / either : 1.0;
   c.hole_fraction = c.interior_pixels ? double(holes) / c.interior_pixels : 0.0;
   c.depth_error_mean = mean(depth_errors);
+  double squares = 0;
+  for (double e : depth_errors) squares += e * e;
+  c.depth_error_rms = depth_errors.empty() ? 0 : std::sqrt(squares / depth_errors.size());
   c.depth_error_max = depth_errors.empty() ? 0 : *std::max_element(depth_errors.begin(), depth_errors.end());
   c.depth_error_p95 = percentile(depth_errors, 0.95);
   c.normal_error_mean = mean(normal_errors);
@@ -88,7 +91,8 @@ nlohmann::json to_json(const FrameComparison& c) {
           {"silhouette_iou", c.silhouette_iou},
           {"hole_fraction", c.hole_fraction},
           {"interior_pixels", c.interior_pixels},
-          {"depth_error_cells", {{"mean", c.depth_error_mean}, {"p95", c.depth_error_p95}, {"max", c.depth_error_max}}},
+          {"depth_error_cells",
+           {{"mean", c.depth_error_mean}, {"rms", c.depth_error_rms}, {"p95", c.depth_error_p95}, {"max", c.depth_error_max}}},
           {"normal_error_degrees", {{"mean", c.normal_error_mean}, {"p95", c.normal_error_p95}}},
           {"colour_psnr_db", std::isfinite(c.colour_psnr) ? nlohmann::json(c.colour_psnr) : nlohmann::json("inf")},
           {"non_finite_values", c.non_finite_values}};

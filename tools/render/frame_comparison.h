@@ -20,7 +20,7 @@ struct FrameComparison {
   std::uint64_t interior_pixels = 0;
   // Over interior pixels covered in both: |depth - reference depth| in cells of the drawn level, and the
   // angle between the normals, degrees.
-  double depth_error_mean = 0, depth_error_p95 = 0, depth_error_max = 0;
+  double depth_error_mean = 0, depth_error_rms = 0, depth_error_p95 = 0, depth_error_max = 0;
   double normal_error_mean = 0, normal_error_p95 = 0;
   double colour_psnr = 0;               // dB over pixels covered in either, RGB of the shaded image
   std::uint64_t non_finite_values = 0;  // NaN or Inf anywhere in the frame's depth, normal or albedo

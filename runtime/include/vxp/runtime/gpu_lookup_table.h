@@ -4,8 +4,9 @@
 //           pages (of the size the driver reports) that hold a non-empty package page;
 //   paged:  a page table (a texel per page: brick-pool slot + 1, or 0) and a 3D brick pool of the stored
 //           pages; the only back end on drivers without sparse textures (Mesa's llvmpipe).
-// Both also get a page table for skipping empty pages and a bit per block of 4^3 cells of each stored page
-// for skipping empty blocks, and both upload only the stored (non-empty) pages.
+// Both also get a page table for skipping empty pages, a bit per block of 4^3 cells of each stored page for
+// skipping empty blocks and a bit per cell (1/32 of the ids' memory) so that the march fetches an id only
+// where it hits; both upload only the stored (non-empty) pages.
 #pragma once
 
 #include <cstdint>
@@ -59,7 +60,8 @@ class GpuLookupTable {
   std::uint32_t block_shift_[3] = {};
   std::uint32_t pages_per_axis_[3] = {};
   std::uint32_t pool_bricks_[3] = {};
-  std::uint32_t words_per_page_ = 0;
+  std::uint32_t words_per_page_ = 0;  // occupancy words of a page: block bits, then cell bits
+  std::uint32_t block_words_ = 0;
   std::uint32_t driver_page_[3] = {};
   std::uint64_t pages_resident_ = 0;
   std::uint64_t driver_pages_committed_ = 0;

@@ -1,0 +1,207 @@
+// vxp bench: run time against error for a package and its source mesh (tools/bench/bench.h), as JSON, CSV,
+// plots (scripts/plot-bench, matplotlib) and a text table.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "tools/bench/bench.h"
+#include "tools/common/progress.h"
+#include "vxp/formats/error.h"
+#include "vxp/formats/metadata.h"
+#include "vxp/formats/package_reader.h"
+#include "vxp/runtime/gl_context.h"
+
+namespace vxp::cli {
+
+namespace {
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    if (comma > at) parts.push_back(text.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return parts;
+}
+
+int parse_int(const std::string& option, const std::string& text) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < 0 || v > 100000)
+    throw Error(ErrorKind::usage, option + " '" + text + "': expected a whole number");
+  return static_cast<int>(v);
+}
+
+// "7-11", "9", "7,9,11" or "all" (empty: the bench's default).
+std::vector<std::uint32_t> parse_levels(const std::string& text) {
+  std::vector<std::uint32_t> levels;
+  if (text == "all" || text.empty()) return levels;
+  for (const std::string& part : split(text)) {
+    const auto dash = part.find('-');
+    const int lo = parse_int("--levels", part.substr(0, dash));
+    const int hi = dash == std::string::npos ? lo : parse_int("--levels", part.substr(dash + 1));
+    if (lo > hi || hi > 16) throw Error(ErrorKind::usage, "--levels '" + text + "': expected levels 0..16, e.g. 7-11");
+    for (int l = lo; l <= hi; ++l) levels.push_back(static_cast<std::uint32_t>(l));
+  }
+  return levels;
+}
+
+std::vector<std::pair<int, int>> parse_sizes(const std::string& text) {
+  std::vector<std::pair<int, int>> sizes;
+  for (const std::string& part : split(text)) {
+    const auto x = part.find('x');
+    if (x == std::string::npos) throw Error(ErrorKind::usage, "--sizes '" + text + "': expected WxH[,WxH...]");
+    const int w = parse_int("--sizes", part.substr(0, x)), h = parse_int("--sizes", part.substr(x + 1));
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+      throw Error(ErrorKind::usage, "--sizes '" + text + "': 1..16384 each");
+    sizes.emplace_back(w, h);
+  }
+  if (sizes.empty()) throw Error(ErrorKind::usage, "--sizes: give at least one WxH");
+  return sizes;
+}
+
+// The offline stages of the reference at the package's finest level, by running this very binary's
+// `convert --json` into a temporary file: its own peak memory, the same code as a user's conversion.
+nlohmann::json measure_stages(const std::string& reference, const std::string& package) {
+  const Metadata metadata = read_metadata(PackageReader(package));
+  const auto folder = std::filesystem::temp_directory_path() / ("vxp-bench-stages-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(folder);
+  const auto out = folder / "stages.vxp", json = folder / "convert.json";
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  auto quote = [](const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  const std::string command = quote(self) + " convert " + quote(reference) + " -o " + quote(out.string()) +
+                              " --level " + std::to_string(metadata.grid.finest_level) + " --json -q > " +
+                              quote(json.string());
+  const int status = std::system(command.c_str());
+  nlohmann::json result;
+  if (status == 0) {
+    std::ifstream in(json);
+    result = nlohmann::json::parse(in, nullptr, false);
+  }
+  std::filesystem::remove_all(folder);
+  if (status != 0 || result.is_discarded())
+    throw Error(ErrorKind::environment,
+                "bench --stages: `vxp convert " + reference + "` failed (status " + std::to_string(status) + ")");
+  result.erase("levels");
+  return result;
+}
+
+void print_table(const nlohmann::json& bench) {
+  std::printf("%s, %s (%s)\n", bench["machine"]["gl_renderer"].get<std::string>().c_str(),
+              bench["machine"]["cpu"].get<std::string>().c_str(), bench["date"].get<std::string>().c_str());
+  std::printf("%-9s %5s %10s %11s %9s %8s %8s %9s %9s %9s %8s\n", "mode", "level", "size", "voxels", "frame ms",
+              "cpu ms", "IoU", "holes %", "depth vx", "normal °", "PSNR");
+  for (const auto& s : bench["summary"]) {
+    const auto& e = s["error"];
+    std::printf("%-9s %5d %10s %11llu %9.2f %8.2f %8.4f %9.3f %9.3f %9.2f %8.2f\n",
+                s["mode"].get<std::string>().c_str(), s["level"].get<int>(), s["size"].get<std::string>().c_str(),
+                s["voxels"].get<unsigned long long>(), s["frame_gpu_ms"].get<double>(), s["cpu_ms"].get<double>(),
+                e["silhouette_iou"].get<double>(), e["hole_percent"].get<double>(), e["depth_rms_voxels"].get<double>(),
+                e["normal_mean_degrees"].get<double>(), e["psnr_db"].get<double>());
+  }
+  std::printf("ratios (frame GPU time, same run):\n");
+  for (const auto& r : bench["ratios"]) {
+    std::printf("  %s level %d:", r["size"].get<std::string>().c_str(), r["level"].get<int>());
+    for (const auto& [name, value] : r.items())
+      if (name != "size" && name != "level") std::printf(" %s %.3f", name.c_str(), value.get<double>());
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    std::string package, reference, modes = "ssbvb,points,raytrace", levels, sizes = "1280x720", lookup = "auto";
+    std::string csv, plot, output;
+    int views = 4, warmup = 1, repeats = 5;
+    bool no_close_up = false, quick = false, stages = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("bench", "Measure run time against error (modes x levels x sizes x views)");
+  sub->add_option("package", o->package, "The .vxp package")->required();
+  sub->add_option("--reference", o->reference, "The source mesh (the error reference)")->required();
+  sub->add_option("--modes", o->modes, "Comma-separated: ssbvb, points, raytrace")->capture_default_str();
+  sub->add_option("--levels", o->levels, "Levels: 7-11, 9, 7,9,11 or all (default: 7 up to the finest)");
+  sub->add_option("--sizes", o->sizes, "Resolutions WxH[,WxH...]")->capture_default_str();
+  sub->add_option("--views", o->views, "Orbit views around the object")->capture_default_str();
+  sub->add_flag("--no-close-up", o->no_close_up, "Leave out the close-up view (the object filling the screen)");
+  sub->add_option("--warmup", o->warmup, "Untimed frames before each case")->capture_default_str();
+  sub->add_option("--repeats", o->repeats, "Timed frames per case")->capture_default_str();
+  sub->add_option("--lookup", o->lookup, "Lookup back end: auto, sparse or paged")->capture_default_str();
+  sub->add_flag("--quick", o->quick, "A preset that runs in seconds on llvmpipe (160x90, 2 levels, 2 views)");
+  sub->add_flag("--stages", o->stages, "Also convert the reference at the package's level and report each stage");
+  sub->add_option("--csv", o->csv, "Write runs.csv and summary.csv into this folder");
+  sub->add_option("--plot", o->plot, "Write PNG plots into this folder (scripts/plot-bench, python3-matplotlib)");
+  sub->add_option("-o,--output", o->output, "Also write the JSON document to this file");
+  sub->callback([o, &global] {
+    BenchOptions options;
+    if (o->quick) {
+      options = BenchOptions::quick(o->package, o->reference);
+    } else {
+      options.package = o->package;
+      options.reference = o->reference;
+      options.levels = parse_levels(o->levels);
+      options.sizes = parse_sizes(o->sizes);
+      options.orbit_views = o->views;
+      options.close_up = !o->no_close_up;
+      options.warmup = o->warmup;
+      options.repeats = o->repeats;
+    }
+    options.modes.clear();
+    for (const std::string& m : split(o->modes)) {
+      const RenderMode mode = parse_render_mode(m);
+      if (mode == RenderMode::mesh) throw Error(ErrorKind::usage, "--modes: mesh is the reference, always rendered");
+      options.modes.push_back(mode);
+    }
+    options.lookup = parse_lookup_backend(o->lookup);
+    // Debian's python3 (where python3-matplotlib installs), not whichever python3 a PATH puts first.
+    const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    if (!o->plot.empty() && std::system((python + " -c 'import matplotlib' 2>/dev/null").c_str()) != 0)
+      throw Error(ErrorKind::environment, "--plot needs python3 with matplotlib (apt-get install python3-matplotlib)");
+
+    GlContext context;
+    const std::size_t cases = options.sizes.size() * (options.orbit_views + options.close_up) *
+                              std::max<std::size_t>(options.levels.size(), 1) * options.modes.size();
+    nlohmann::json bench;
+    {
+      Progress progress("bench", cases, global.show_progress());
+      bench = run_bench(options, &progress);
+    }
+    if (o->stages) bench["stages"] = measure_stages(o->reference, o->package);
+    if (!o->output.empty()) {
+      std::ofstream out(o->output);
+      out << bench.dump(2) << "\n";
+      if (!out) throw Error(ErrorKind::environment, o->output + ": cannot write");
+    }
+    if (!o->csv.empty()) write_bench_csv(bench, o->csv);
+    if (!o->plot.empty()) {
+      const auto json = std::filesystem::temp_directory_path() / ("vxp-bench-" + std::to_string(::getpid()) + ".json");
+      std::ofstream(json) << bench.dump();
+      const std::string command =
+          python + " '" VXP_SOURCE_DIR "/scripts/plot-bench' '" + json.string() + "' '" + o->plot + "'";
+      const int status = std::system(command.c_str());
+      std::filesystem::remove(json);
+      if (status != 0)
+        throw Error(ErrorKind::environment,
+                    "--plot: scripts/plot-bench failed (status " + std::to_string(status) + ")");
+    }
+    if (global.json)
+      std::cout << bench.dump(2) << "\n";
+    else
+      print_table(bench);
+  });
+}
+
+}  // namespace vxp::cli

@@ -21,6 +21,10 @@ layout(std430, binding = 2) writeonly buffer Ssbvb { uint slots[]; };
 // "Measured on these machines"). Only written when `append_filled` is set.
 layout(std430, binding = 7) writeonly buffer FilledSlots { uint filled_ids[]; };
 layout(std430, binding = 8) buffer FilledDraw { uint filled_count, instance_count, first_vertex, base_instance; };
+// A bit per point of the level, cleared each frame: a voxel that several pixels found is appended once, so
+// a coarse level whose cells cover many pixels draws each billboard once, not once per pixel (the slots
+// still decide which pixels it writes).
+layout(std430, binding = 9) buffer AppendedPoints { uint appended_bits[]; };
 uniform bool append_filled;
 
 void main() {
@@ -50,6 +54,9 @@ void main() {
   MarchHit hit = march_lookup(origin, direction, t_begin, t_end);
   if (hit.point == LOOKUP_EMPTY) return;
   slots[slot] = hit.point;
-  if (append_filled) filled_ids[atomicAdd(filled_count, 1u)] = hit.point;
+  if (append_filled) {
+    uint bit = 1u << (hit.point & 31u);
+    if ((atomicOr(appended_bits[hit.point >> 5], bit) & bit) == 0u) filled_ids[atomicAdd(filled_count, 1u)] = hit.point;
+  }
   if (count_steps) record_march(hit.steps);
 }

@@ -145,6 +145,8 @@ struct Renderer::Targets {
   GLuint entry, world, prepass_depth;
   GLuint gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
   GLuint ssbvb, march_stats, billboard_stats, filled_ids, filled_draw;
+  GLuint appended_bits = 0;  // a bit per point of the drawn level (grown on demand)
+  std::uint64_t appended_words = 0;
   GLuint empty_vertex_array;
 
   Targets(int w, int h) : width(w), height(h) {
@@ -179,13 +181,26 @@ struct Renderer::Targets {
     glDeleteTextures(std::size(textures), textures);
     const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
     glDeleteFramebuffers(std::size(fbos), fbos);
-    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats, filled_ids, filled_draw};
+    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats, filled_ids, filled_draw, appended_bits};
     glDeleteBuffers(std::size(buffers), buffers);
     glDeleteVertexArrays(1, &empty_vertex_array);
   }
+  // The appended-point bits for `points` points, cleared.
+  void clear_appended(std::uint64_t points) {
+    const std::uint64_t words = std::max<std::uint64_t>((points + 31) / 32, 1);
+    if (words > appended_words) {
+      glDeleteBuffers(1, &appended_bits);
+      glCreateBuffers(1, &appended_bits);
+      glNamedBufferStorage(appended_bits, GLsizeiptr(words * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
+      appended_words = words;
+    }
+    const std::uint32_t zero = 0;
+    glClearNamedBufferSubData(appended_bits, GL_R32UI, 0, GLsizeiptr(words * 4), GL_RED_INTEGER, GL_UNSIGNED_INT,
+                              &zero);
+  }
   std::uint64_t bytes() const {
     // 8+16+8+8+8+4+16+16+4 bytes of targets a pixel, a u32 SSBVB slot and a u32 filled-slot entry.
-    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4);
+    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4) + appended_words * 4;
   }
 };
 
@@ -243,8 +258,8 @@ const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table) {
 
 std::uint32_t Renderer::choose_level(const VoxelObject& object, const Camera& camera) const {
   if (settings_.lod >= 0) return object.stored_level(static_cast<std::uint32_t>(settings_.lod), true);
-  const Sphere grid = object.source_bounds();
-  const double nearest = std::max(glm::length(grid.centre - camera.eye) - grid.radius, grid.radius * 1e-3);
+  const Sphere bounds = object.source_bounds();
+  const double nearest = std::max(glm::length(bounds.centre - camera.eye) - bounds.radius, bounds.radius * 1e-3);
   const double pixel = 2 * nearest * std::tan(glm::radians(camera.fov_y_degrees) / 2) / settings_.height;
   // cell(l) = cell(0) / 2^l <= pixel  <=>  l >= log2(cell(0) / pixel)
   const double wanted = std::ceil(std::log2(object.cell_size_world(0) / pixel));
@@ -452,6 +467,10 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     glNamedBufferSubData(t.filled_draw, 0, sizeof draw_command, draw_command);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, t.filled_ids);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, t.filled_draw);
+    if (settings_.draw_filled_slots_only) {
+      t.clear_appended(points.size());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, t.appended_bits);
+    }
     glBindImageTexture(0, t.entry, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);

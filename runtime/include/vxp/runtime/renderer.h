@@ -38,8 +38,9 @@ struct RenderSettings {
   RenderMode mode = RenderMode::ssbvb;
   int lod = -1;  // level to draw; -1: the level whose cells project to about a pixel at the object's nearest point
   LookupBackend lookup = LookupBackend::automatic;
-  // ssbvb: draw a billboard per filled slot (the filter appends them; one indirect draw) rather than a point
-  // per pixel that the geometry shader drops when empty (the paper's W x H draw). Same G-buffer either way.
+  // ssbvb: draw a billboard per distinct voxel of the filled slots (the filter appends each once; one
+  // indirect draw) rather than a point per pixel that the geometry shader drops when empty (the paper's
+  // W x H draw, which draws a voxel found by k pixels k times). Same G-buffer either way.
   bool draw_filled_slots_only = true;
   bool smoothing = true;
   float smooth_max = 2.0f;           // MaxI of Eq. 1: the tap spacing for the nearest objects, pixels

@@ -5,7 +5,12 @@
 // The matrices are computed on the CPU in double precision from the camera-relative model-view, so an
 // object far from the world origin gives the same rays as at the origin (DESIGN.md, "Coordinates").
 
-uniform mat4 clip_to_normalized;  // inverse(projection * model_view), model = normalized -> world
+// The pixel's ray is built from the view frustum's shape and the inverse of the model-view rotation, not
+// by unprojecting through inverse(projection * model_view): with a near plane 1e-5 of the far one, that
+// inverse loses ~1% to cancellation in float and its rays leave the pixels the rasterizer covers.
+uniform mat3 view_to_normalized;  // inverse of model_view's upper 3x3 (double on the CPU)
+uniform vec2 frustum_tan;         // tan(fov_y / 2) * aspect, tan(fov_y / 2)
+uniform float far_plane;          // view-space distance of the far plane
 uniform vec3 camera_normalized;   // the eye in normalized object space
 uniform ivec2 viewport_size;
 uniform float ray_t_near;         // t of the near plane along these rays: near / far
@@ -18,17 +23,12 @@ ivec2 rect_pixel(uvec2 invocation) {
   return all(lessThan(pixel, pixel_rect.zw)) ? pixel : ivec2(-1);
 }
 
-// The point of the far plane seen through `pixel_centre` (window coordinates, e.g. gl_FragCoord.xy).
-vec3 far_point_normalized(vec2 pixel_centre) {
-  vec2 ndc = pixel_centre / vec2(viewport_size) * 2.0 - 1.0;
-  vec4 p = clip_to_normalized * vec4(ndc, 1.0, 1.0);
-  return p.xyz / p.w;
-}
-
-// origin = the eye; direction = eye -> far plane (not normalized: t = 1 is the far plane).
+// origin = the eye; direction = eye -> the far plane through `pixel_centre` (window coordinates, e.g.
+// gl_FragCoord.xy), not normalized: t = 1 is the far plane.
 void pixel_ray(vec2 pixel_centre, out vec3 origin, out vec3 direction) {
+  vec2 ndc = pixel_centre / vec2(viewport_size) * 2.0 - 1.0;
   origin = camera_normalized;
-  direction = far_point_normalized(pixel_centre) - camera_normalized;
+  direction = view_to_normalized * (vec3(ndc * frustum_tan, -1.0) * far_plane);
 }
 
 // Entry and exit t of the ray with the axis-aligned box [lo, hi]; entry > exit when it misses.

@@ -75,7 +75,10 @@ ObjectMatrices object_matrices(const Camera& camera, const DepthRange& depth, do
   ObjectMatrices m;
   m.model_view = glm::mat4(model_view);
   m.projection = glm::mat4(projection);
-  m.clip_to_object = glm::mat4(glm::inverse(projection * model_view));
+  m.view_to_object = glm::mat3(glm::inverse(glm::dmat3(model_view)));
+  const double tan_half = std::tan(glm::radians(camera.fov_y_degrees) / 2);
+  m.frustum_tan = glm::vec2(float(tan_half * aspect), float(tan_half));
+  m.far_plane = static_cast<float>(depth.far_plane);
   m.normal_to_view = glm::mat3(glm::inverseTranspose(glm::dmat3(model_view)));
   m.camera_object = glm::vec3(glm::dvec3(glm::inverse(model) * glm::dvec4(camera.eye, 1)));
   m.ray_t_near = static_cast<float>(depth.near_plane / depth.far_plane);

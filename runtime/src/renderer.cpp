@@ -87,7 +87,9 @@ void set_object_uniforms(const ShaderProgram& p, const ObjectMatrices& m, int wi
   set_uniform(p, "model_view", m.model_view);
   set_uniform(p, "projection", m.projection);
   set_uniform(p, "normal_to_view", m.normal_to_view);
-  set_uniform(p, "clip_to_normalized", m.clip_to_object);
+  set_uniform(p, "view_to_normalized", m.view_to_object);
+  glUniform2f(p.uniform("frustum_tan"), m.frustum_tan.x, m.frustum_tan.y);
+  set_uniform(p, "far_plane", m.far_plane);
   set_uniform(p, "camera_normalized", m.camera_object);
   set_uniform(p, "ray_t_near", m.ray_t_near);
   glUniform2i(p.uniform("viewport_size"), width, height);

@@ -91,3 +91,26 @@ TEST(ModeAgreement, PagedAndSparseLookupGiveTheSameFrame) {
   EXPECT_EQ(paged.depth, sparse.depth);
   EXPECT_EQ(paged.colour, sparse.colour);
 }
+
+// Close up, the depth range spans 1e5 (near = far * 1e-5): pixel rays unprojected through the inverse
+// view-projection drifted off the pixels the billboards rasterize and left holes. Every pixel the ray
+// tracer fills, the SSBVB fills.
+TEST(ModeAgreement, CloseUpSsbvbFillsEveryPixelTheRayTracerFills) {
+  const auto package = test::converted_package("torus", test::torus(1.0, 0.3, 96, 32), 8);
+  GlContext context;
+  for (double distance : {1.15, 1.6}) {
+    const Camera camera = test::orbit_around(package, 30, 20, distance);
+    const RenderSettings ssbvb = test::test_settings(200, RenderMode::ssbvb, 8);
+    RenderSettings raytrace = ssbvb;
+    raytrace.mode = RenderMode::raytrace;
+    const FrameImages a = test::render_package(package, ssbvb, camera);
+    const FrameImages b = test::render_package(package, raytrace, camera);
+    std::size_t missing = 0, covered = 0;
+    for (std::size_t i = 0; i < a.pixels(); ++i) {
+      covered += b.coverage[i] != 0;
+      missing += b.coverage[i] != 0 && a.coverage[i] == 0;
+    }
+    EXPECT_GT(covered, 10000u);
+    EXPECT_EQ(missing, 0u) << "distance " << distance << " radii";
+  }
+}

@@ -610,8 +610,8 @@ struct Packages {
 const Packages& packages() {
   static const Packages p = [] {
     // One folder per process: ctest runs these tests in parallel processes, each writing its own packages.
-    const auto dir = std::filesystem::temp_directory_path() / "vxp-tests" /
-                     ("SvoTraversal.packages-" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / "vxp-tests" / ("SvoTraversal.packages-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     Packages out{dir / "sphere.vxp", dir / "torus.vxp"};
@@ -792,13 +792,15 @@ TEST(SvoTraversal, RaytraceFillsThePixelsTheReferenceHits) {
 
   const glm::dvec3 eye(2.1, -1.7, 1.3);
   const glm::dmat4 view = glm::lookAt(eye, glm::dvec3(0.05, 0.0, -0.05), glm::dvec3(0, 0, 1));
-  const glm::dmat4 projection = glm::perspective(glm::radians(38.0), 1.0, 0.5, 8.0);
-  const glm::mat4 clip_to_normalized(glm::inverse(projection * view));
+  const double far_plane = 8.0, tan_half = std::tan(glm::radians(38.0) / 2);  // aspect 1
+  const glm::mat3 view_to_normalized(glm::inverse(glm::dmat3(view)));
 
   const ShaderProgram program({"raytrace.comp"});
   svo.bind(program);
-  glProgramUniformMatrix4fv(program.id(), program.uniform("clip_to_normalized"), 1, GL_FALSE,
-                            &clip_to_normalized[0][0]);
+  glProgramUniformMatrix3fv(program.id(), program.uniform("view_to_normalized"), 1, GL_FALSE,
+                            &view_to_normalized[0][0]);
+  glProgramUniform2f(program.id(), program.uniform("frustum_tan"), float(tan_half), float(tan_half));
+  glProgramUniform1f(program.id(), program.uniform("far_plane"), float(far_plane));
   glProgramUniform3f(program.id(), program.uniform("camera_normalized"), float(eye.x), float(eye.y), float(eye.z));
   glProgramUniform2i(program.id(), program.uniform("viewport_size"), size, size);
   // The whole image: the renderer narrows this to the object's screen rectangle, this test does not.
@@ -833,8 +835,8 @@ TEST(SvoTraversal, RaytraceFillsThePixelsTheReferenceHits) {
     for (int x = 0; x < size; ++x) {
       // pixel_ray, in double from the float matrix the shader gets.
       const glm::dvec2 ndc = (glm::dvec2(x, y) + 0.5) / double(size) * 2.0 - 1.0;
-      const glm::dvec4 far = glm::dmat4(clip_to_normalized) * glm::dvec4(ndc, 1.0, 1.0);
-      const glm::dvec3 direction = glm::dvec3(far) / far.w - glm::dvec3(glm::vec3(eye));
+      const glm::dvec3 direction = glm::dmat3(view_to_normalized) *
+                                   (glm::dvec3(ndc * glm::dvec2(float(tan_half)), -1.0) * double(float(far_plane)));
       const TestRay ray{glm::vec4(glm::vec3(eye), 0.0f), glm::vec4(glm::vec3(direction), 1.0f)};
       const std::uint32_t slot = slots[y * size + x];
       ASSERT_NE(slot, 0xDEADBEEFu) << "pixel " << x << "," << y << " not written";

@@ -46,7 +46,9 @@ DepthRange depth_range_for(const Camera& camera, const Sphere& scene);
 struct ObjectMatrices {
   glm::mat4 model_view;      // object -> camera-relative view space
   glm::mat4 projection;      // view -> clip
-  glm::mat4 clip_to_object;  // inverse(projection * model_view), computed in double
+  glm::mat3 view_to_object;  // inverse of model_view's upper 3x3, computed in double
+  glm::vec2 frustum_tan;     // tan(fov_y / 2) * aspect, tan(fov_y / 2)
+  float far_plane = 0;       // view-space distance of the far plane
   glm::mat3 normal_to_view;  // inverse transpose of model_view's upper 3x3
   glm::vec3 camera_object;   // the eye in object coordinates
   float ray_t_near = 0;      // along eye -> far-plane rays: near_plane / far_plane

@@ -51,3 +51,7 @@ add_subdirectory(voxelize)
 if(VXP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+# The batch: vxp convert IN... -o DIR/ -j N (manifest, skips, failures, determinism, a killed batch).
+vxp_add_test(batch_tests LABEL tools SOURCES batch/batch_convert_test.cpp)
+target_compile_definitions(batch_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
+add_dependencies(batch_tests vxp)

@@ -15,6 +15,7 @@ add_subdirectory(voxelize)
 add_subdirectory(svo)
 add_subdirectory(proxy)
 add_subdirectory(render)
+add_subdirectory(batch)
 add_subdirectory(bench)
 
 add_executable(vxp
@@ -22,10 +23,13 @@ add_executable(vxp
   cli/command_inspect.cpp
   cli/command_voxelize.cpp
   cli/command_convert.cpp
+  cli/command_batch.cpp
+  cli/batch_cli.cpp
   cli/command_package_stages.cpp
   cli/command_render.cpp
   cli/stage_options.cpp
   cli/command_bench.cpp)
+target_link_libraries(vxp PRIVATE vxp_batch)
 target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_bench vxp_tool_common CLI11::CLI11 vxp_warnings)
 # vxp bench --plot runs scripts/plot-bench from the source tree.
 target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

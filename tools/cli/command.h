@@ -22,6 +22,7 @@ void add_extract_lod_points_command(CLI::App& app, const GlobalOptions& global);
 void add_bake_lookup_command(CLI::App& app, const GlobalOptions& global);
 void add_simplify_proxy_command(CLI::App& app, const GlobalOptions& global);
 void add_convert_command(CLI::App& app, const GlobalOptions& global);
+void add_batch_command(CLI::App& app, const GlobalOptions& global);
 void add_inspect_command(CLI::App& app, const GlobalOptions& global);
 void add_render_command(CLI::App& app, const GlobalOptions& global);
 void add_bench_command(CLI::App& app, const GlobalOptions& global);

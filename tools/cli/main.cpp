@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   add_bake_lookup_command(app, global);
   add_simplify_proxy_command(app, global);
   add_convert_command(app, global);
+  add_batch_command(app, global);
   add_inspect_command(app, global);
   add_render_command(app, global);
   add_bench_command(app, global);

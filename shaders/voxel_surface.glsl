@@ -18,8 +18,9 @@ bool write_voxel_fragment(VoxelPoint p) {
   vec3 origin, direction;
   pixel_ray(gl_FragCoord.xy, origin, direction);
   direction = nudge_direction(direction);
-  // A hair larger than the cell, so rays through a shared face find one of the two cubes despite rounding.
-  vec3 half_extent = vec3(cell_size * (0.5 + 1e-5));
+  // A thousandth of a cell larger, so rays through a shared face find one of the two cubes despite rounding:
+  // normalized coordinates near 1 resolve 6e-8, which is 1e-4 of a cell at level 11.
+  vec3 half_extent = vec3(cell_size * (0.5 + 1e-3));
   vec2 t = ray_box(origin, 1.0 / direction, p.centre - half_extent, p.centre + half_extent);
   if (t.x > t.y || t.y < ray_t_near) return false;
   float t_enter = max(t.x, ray_t_near);

@@ -109,10 +109,16 @@ TEST(Cli, VerifyPassesAGoodPackageAndExits2NamingTheDamagedSection) {
   EXPECT_NE(bad.err.find("lookup_pages[5]"), std::string::npos) << bad.err;
 }
 
-TEST(Cli, PendingSubcommandsSaySoAndFail) {
-  const CommandResult run = vxp_run("bench x");
+TEST(Cli, BenchWithoutAReferenceMeshIsAUsageError) {
+  const CommandResult run = vxp_run("bench x.vxp");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_NE(run.err.find("not implemented yet"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--reference"), std::string::npos) << run.err;
+}
+
+TEST(Cli, BenchOfAMissingPackageIsBadInputNamingIt) {
+  const CommandResult run = vxp_run("bench no-such-package.vxp --reference no-such-mesh.obj --quick");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("no-such-package.vxp"), std::string::npos) << run.err;
 }
 
 namespace {

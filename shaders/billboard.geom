@@ -35,15 +35,25 @@ void main() {
   vec4 half_x = mvp[0] * (0.5 * cell_size), half_y = mvp[1] * (0.5 * cell_size), half_z = mvp[2] * (0.5 * cell_size);
   vec2 lo = vec2(1e30), hi = vec2(-1e30);
   float z_near = 1.0;
+  bool unbounded = false;
   for (int i = 0; i < 8; ++i) {
     vec4 clip = clip_centre + ((i & 1) != 0 ? half_x : -half_x) + ((i & 2) != 0 ? half_y : -half_y) +
                 ((i & 4) != 0 ? half_z : -half_z);
-    // A cube reaching behind the eye has no bounded projection; it is cut by the near plane anyway.
-    if (clip.w <= 0.0) return;
+    // A cube reaching behind the eye (the eye in or beside it) has no bounded projection: its billboard
+    // covers the viewport, and the fragment shader keeps the pixels whose rays meet it.
+    if (clip.w <= 0.0) {
+      unbounded = true;
+      break;
+    }
     vec3 ndc = clip.xyz / clip.w;
     lo = min(lo, ndc.xy);
     hi = max(hi, ndc.xy);
     z_near = min(z_near, ndc.z);
+  }
+  if (unbounded) {
+    lo = vec2(-1.0);
+    hi = vec2(1.0);
+    z_near = -1.0;
   }
   vec2 margin = 1.0 / vec2(viewport_size);  // half a pixel in NDC
   lo -= margin;

@@ -22,7 +22,12 @@ vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
-  SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/render_cli_test.cpp LIBS vxp_inspect vxp_openimageio)
+  SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+# vxp render through the command line: labelled `render` with the GL suites, which the sanitizer run leaves out
+# (an ASan-built vxp drives Mesa's llvmpipe, which is not ours to sanitize and reports its own leaks).
+vxp_add_test(render_cli_tests LABEL render SOURCES cli/render_cli_test.cpp LIBS vxp_openimageio)
+target_compile_definitions(render_cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
+add_dependencies(render_cli_tests vxp)
 vxp_add_test(svo_tests LABEL tools
   SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp svo/package_stages_test.cpp
           voxelize/analytic_meshes.cpp

@@ -24,26 +24,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code;
-  std::string out, err;
-};
+using vxp::test::CommandResult;
 
-CommandResult vxp_run(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / ("vxp-batch-stderr-" + std::to_string(::getpid()));
-  const std::string command = std::string(VXP_BINARY) + " " + args + " 2>" + err_file.string();
-  CommandResult run{};
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) run.out.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(err_file);
-  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  fs::remove(err_file);
-  return run;
-}
+CommandResult vxp_run(const std::string& args) { return vxp::test::run_command(std::string(VXP_BINARY) + " " + args); }
 
 // A UV sphere as OBJ text: `rings` x `segments` quads split into triangles.
 void write_sphere_obj(const fs::path& path, double radius, int rings, int segments) {

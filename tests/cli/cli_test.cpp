@@ -15,27 +15,9 @@
 
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using vxp::test::CommandResult;
 
-CommandResult vxp_run(const std::string& args) {
-  const auto err_file = std::filesystem::temp_directory_path() / ("vxp-cli-stderr-" + std::to_string(::getpid()));
-  const std::string command = std::string(VXP_BINARY) + " " + args + " 2>" + err_file.string();
-  CommandResult run{};
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) run.out.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(err_file);
-  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_file);
-  return run;
-}
+CommandResult vxp_run(const std::string& args) { return vxp::test::run_command(std::string(VXP_BINARY) + " " + args); }
 
 const char* kSubcommands[] = {"voxelize",    "build-svo",      "extract-lod-points",
                               "bake-lookup", "simplify-proxy", "convert",

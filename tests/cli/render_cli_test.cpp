@@ -27,31 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using vxp::test::CommandResult;
 
-// Runs `vxp ARGS` through the shell, capturing stdout and stderr.
-CommandResult vxp_run(const std::string& args) {
-  static int counter = 0;
-  const auto err_file = fs::temp_directory_path() /
-                        ("vxp-render-cli-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  const std::string command = std::string(VXP_BINARY) + " " + args + " 2>" + err_file.string();
-  CommandResult run{};
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return {-1, "", "popen failed"};
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) run.out.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(err_file);
-  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_file);
-  return run;
-}
+CommandResult vxp_run(const std::string& args) { return vxp::test::run_command(std::string(VXP_BINARY) + " " + args); }
 
 std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 

@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 
@@ -15,6 +21,24 @@
 #include "vxp/formats/proxy_mesh.h"
 
 namespace vxp::test {
+
+CommandResult run_command(const std::string& command) {
+  static std::atomic<int> counter{0};
+  const auto err_file = std::filesystem::temp_directory_path() /
+                        ("vxp-test-stderr-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  CommandResult run{};
+  FILE* pipe = ::popen((command + " 2>" + err_file.string()).c_str(), "r");
+  if (pipe == nullptr) return {-1, "", "popen failed"};
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) run.out.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream in(err_file);
+  run.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::filesystem::remove(err_file);
+  return run;
+}
 
 std::filesystem::path scratch_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

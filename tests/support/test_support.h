@@ -34,6 +34,16 @@ std::uint64_t write_sphere_package(const std::filesystem::path& path, const Samp
 // The bytes of a string (section payloads in tests).
 std::vector<std::byte> bytes_of(std::string_view text);
 
+// What a command printed and how it ended (the tests that run the vxp binary).
+struct CommandResult {
+  int exit_code;    // the exit status, or 128 + signal when it was killed
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs `command` through the shell, capturing stdout through a pipe and stderr through a temporary file
+// unique to this process and call.
+CommandResult run_command(const std::string& command);
+
 std::vector<std::byte> read_file(const std::filesystem::path& path);
 void write_file(const std::filesystem::path& path, const std::vector<std::byte>& bytes);
 

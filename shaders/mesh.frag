@@ -10,4 +10,5 @@ void main() {
   gbuffer_albedo = vec4(v_colour, 1.0);
   gbuffer_position = vec4(v_view, -v_view.z);
   gbuffer_normal = vec4(n, GBUFFER_TRIANGLE);
+  gbuffer_object = object_id;
 }

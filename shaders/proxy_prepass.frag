@@ -2,12 +2,25 @@
 // Target 0: the normalized object-space entry (where the filter starts marching), w = +1 for a front face,
 // -1 for a back face (the eye is inside the proxy); target 1: the view-space (camera-relative) position, w = the
 // object's id (paper 4.2.2 step 2: "the second will be used to handle scenes with numerous objects").
+//
+// Occlusion: instances are drawn nearest first, so the G-buffer already holds what lies in front. The proxy
+// encloses the instance's voxels, so where its nearest front face lies behind the G-buffer's depth every voxel
+// on that pixel's ray is hidden: the fragment is dropped and the filter starts no march there. Back faces
+// (an eye inside the proxy, or the near plane cutting it) are never dropped: voxels between the eye and the
+// back face may still be in front. The renderer culls back faces for instances the eye is far from, and an
+// occlusion query over this pass tells whether any fragment survived.
 in vec3 v_normalized;
 in vec3 v_view;
 uniform float object_id;
+uniform bool occlusion_test;
+layout(binding = 1) uniform sampler2D gbuffer_position;  // w: linear depth, 0 where nothing was drawn
 layout(location = 0) out vec4 entry;
 layout(location = 1) out vec4 world;
 void main() {
+  if (occlusion_test && gl_FrontFacing) {
+    float drawn = texelFetch(gbuffer_position, ivec2(gl_FragCoord.xy), 0).w;
+    if (drawn > 0.0 && -v_view.z > drawn) discard;
+  }
   entry = vec4(v_normalized, gl_FrontFacing ? 1.0 : -1.0);
   world = vec4(v_view, object_id);
 }

@@ -12,7 +12,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 2) buffer Ssbvb { uint slots[]; };  // point id per pixel, 0xFFFFFFFF = empty
 
 void main() {
-  // Pixels outside the object's screen rectangle are not traced: the renderer cleared their slots.
+  // Pixels outside the object's screen rectangle are not traced (nor read: the resolve pass is scissored).
   ivec2 pixel = rect_pixel(gl_GlobalInvocationID.xy);
   if (pixel.x < 0) return;
   vec3 origin, direction;

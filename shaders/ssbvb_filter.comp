@@ -1,7 +1,7 @@
 #version 450
 // The voxel filter (paper 4.2.2 step 3, Listing 1): for every pixel the proxy covers, march the lookup table
-// from the proxy entry and put the first voxel hit into that pixel's SSBVB slot. Slots are cleared first, so
-// a pixel without a hit is empty this frame whatever it held in the last one.
+// from the proxy entry and put the first voxel hit into that pixel's SSBVB slot. Every slot of the instance's
+// screen rectangle is written, so a pixel without a hit is empty whatever an earlier instance left there.
 //
 // The proxy only tells where to start: a ray that leaves the proxy without a hit goes on to the exit of
 // the object's box, so a voxel behind a proxy concavity is still found. When the nearest proxy face is a
@@ -28,7 +28,6 @@ layout(std430, binding = 9) buffer AppendedPoints { uint appended_bits[]; };
 uniform bool append_filled;
 
 void main() {
-  // Slots outside the object's screen rectangle were cleared before the dispatch; these are cleared here.
   ivec2 pixel = rect_pixel(gl_GlobalInvocationID.xy);
   if (pixel.x < 0) return;
   int slot = pixel.y * viewport_size.x + pixel.x;

@@ -11,6 +11,7 @@
 uniform mat4 model_view;
 uniform mat4 projection;
 uniform mat3 normal_to_view;
+uniform vec3 instance_tint;  // linear, multiplies the point's colour
 
 // Writes the G-buffer for point `p` at this fragment, or returns false if the pixel ray misses its cube
 // (or meets it only before the near plane).
@@ -31,8 +32,9 @@ bool write_voxel_fragment(VoxelPoint p) {
   vec4 view = model_view * vec4(surface, 1.0);
   vec4 clip = projection * view;
   gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
-  gbuffer_albedo = vec4(srgb_to_linear(p.srgb), 1.0);
+  gbuffer_albedo = vec4(srgb_to_linear(p.srgb) * instance_tint, 1.0);
   gbuffer_position = vec4(view.xyz, -view.z);
   gbuffer_normal = vec4(normalize(normal_to_view * p.normal), GBUFFER_VOXEL);
+  gbuffer_object = object_id;
   return true;
 }

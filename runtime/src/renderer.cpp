@@ -95,6 +95,12 @@ void set_object_uniforms(const ShaderProgram& p, const ObjectMatrices& m, int wi
   glUniform2i(p.uniform("viewport_size"), width, height);
 }
 
+// The instance's object id and tint (voxel_surface.glsl, gbuffer_outputs.glsl).
+void set_instance_uniforms(const ShaderProgram& p, const VoxelInstance& instance) {
+  glUniform1ui(p.uniform("object_id"), instance.id);
+  set_uniform(p, "instance_tint", instance.tint);
+}
+
 glm::vec3 srgb_to_linear(glm::vec3 c) {
   for (int i = 0; i < 3; ++i) c[i] = c[i] <= 0.04045f ? c[i] / 12.92f : std::pow((c[i] + 0.055f) / 1.055f, 2.4f);
   return c;
@@ -143,7 +149,7 @@ bool outside_frustum(const ObjectMatrices& m) {
 
 struct Renderer::Targets {
   int width, height;
-  GLuint albedo, position, normal, smoothed, depth_stencil, colour;
+  GLuint albedo, position, normal, object, smoothed, depth_stencil, colour;
   GLuint entry, world, prepass_depth;
   GLuint gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
   GLuint ssbvb, march_stats, billboard_stats, filled_ids, filled_draw;
@@ -155,13 +161,14 @@ struct Renderer::Targets {
     albedo = make_texture(GL_RGBA16F, w, h);
     position = make_texture(GL_RGBA32F, w, h);
     normal = make_texture(GL_RGBA16F, w, h);
+    object = make_texture(GL_R32UI, w, h);
     smoothed = make_texture(GL_RGBA16F, w, h);
     depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
     colour = make_texture(GL_RGBA8, w, h);
     entry = make_texture(GL_RGBA32F, w, h);
     world = make_texture(GL_RGBA32F, w, h);
     prepass_depth = make_texture(GL_DEPTH_COMPONENT32F, w, h);
-    gbuffer_fbo = make_framebuffer({albedo, position, normal}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
+    gbuffer_fbo = make_framebuffer({albedo, position, normal, object}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
     smooth_fbo = make_framebuffer({smoothed}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
     shade_fbo = make_framebuffer({colour}, 0, 0);
     prepass_fbo = make_framebuffer({entry, world}, prepass_depth, GL_DEPTH_ATTACHMENT);
@@ -179,7 +186,7 @@ struct Renderer::Targets {
     check_gl("render targets");
   }
   ~Targets() {
-    const GLuint textures[] = {albedo, position, normal, smoothed, depth_stencil, colour, entry, world, prepass_depth};
+    const GLuint textures[] = {albedo, position, normal, object, smoothed, depth_stencil, colour, entry, world, prepass_depth};
     glDeleteTextures(std::size(textures), textures);
     const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
     glDeleteFramebuffers(std::size(fbos), fbos);
@@ -201,8 +208,8 @@ struct Renderer::Targets {
                               &zero);
   }
   std::uint64_t bytes() const {
-    // 8+16+8+8+8+4+16+16+4 bytes of targets a pixel, a u32 SSBVB slot and a u32 filled-slot entry.
-    return std::uint64_t(width) * height * (8 + 16 + 8 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4) + appended_words * 4;
+    // 8+16+8+4+8+8+4+16+16+4 bytes of targets a pixel, a u32 SSBVB slot and a u32 filled-slot entry.
+    return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4) + appended_words * 4;
   }
 };
 
@@ -258,15 +265,81 @@ const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table) {
   return *program;
 }
 
-std::uint32_t Renderer::choose_level(const VoxelObject& object, const Camera& camera) const {
+std::uint32_t Renderer::choose_level(const VoxelInstance& instance, const Camera& camera) const {
+  const VoxelObject& object = *instance.object;
   if (settings_.lod >= 0) return object.stored_level(static_cast<std::uint32_t>(settings_.lod), true);
-  const Sphere bounds = object.source_bounds();
+  const Sphere bounds = instance.source_bounds();
   const double nearest = std::max(glm::length(bounds.centre - camera.eye) - bounds.radius, bounds.radius * 1e-3);
   const double pixel = 2 * nearest * std::tan(glm::radians(camera.fov_y_degrees) / 2) / settings_.height;
   // cell(l) = cell(0) / 2^l <= pixel  <=>  l >= log2(cell(0) / pixel)
-  const double wanted = std::ceil(std::log2(object.cell_size_world(0) / pixel));
+  const double wanted = std::ceil(std::log2(instance.cell_size_world(0) / pixel));
   const double finest = object.levels().back();
   return object.stored_level(static_cast<std::uint32_t>(std::clamp(wanted, 0.0, finest)), false);
+}
+
+namespace {
+double largest_scale(const glm::dmat4& m) {
+  return std::max({glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2]))});
+}
+Sphere transformed(const glm::dmat4& m, const Sphere& s) {
+  return {glm::dvec3(m * glm::dvec4(s.centre, 1)), s.radius * largest_scale(m)};
+}
+}  // namespace
+
+glm::dmat4 VoxelInstance::model() const { return transform * object->model(); }
+Sphere VoxelInstance::source_bounds() const { return transformed(transform, object->source_bounds()); }
+Sphere VoxelInstance::grid_bounds() const { return transformed(transform, object->grid_bounds()); }
+double VoxelInstance::cell_size_world(std::uint32_t level) const {
+  return object->cell_size_world(level) * largest_scale(transform);
+}
+
+struct Renderer::InstancePass {
+  const VoxelInstance* instance;
+  ObjectMatrices m;
+  std::uint32_t level;
+  glm::ivec4 rect;      // screen_rect
+  double distance;      // eye to the instance's grid bounds (0 inside)
+  bool back_faces;      // the eye may be inside the proxy or the near plane cut it: draw its back faces
+  bool mirrored;        // the model flips handedness: front faces wind clockwise
+  unsigned query = 0;   // occlusion query over the proxy pre-pass (stats only)
+};
+
+std::vector<Renderer::InstancePass> Renderer::plan_instances(const Scene& scene, const Camera& camera,
+                                                             const DepthRange& depth, FrameStats& stats) {
+  const Targets& t = *targets_;
+  const double aspect = double(t.width) / t.height;
+  const double pixels_per_tan = t.height / (2 * std::tan(glm::radians(camera.fov_y_degrees) / 2));
+  std::vector<InstancePass> passes;
+  for (const VoxelInstance& instance : scene.voxels) {
+    InstancePass pass{};
+    pass.instance = &instance;
+    pass.m = object_matrices(camera, depth, aspect, instance.model());
+    if (outside_frustum(pass.m)) {
+      ++stats.objects_culled;
+      continue;
+    }
+    const Sphere source = instance.source_bounds(), grid = instance.grid_bounds();
+    const double to_source = glm::length(source.centre - camera.eye);
+    if (settings_.skip_below_pixels > 0 && to_source > source.radius &&
+        2 * source.radius / to_source * pixels_per_tan < settings_.skip_below_pixels) {
+      ++stats.objects_skipped;
+      continue;
+    }
+    const double to_grid = glm::length(grid.centre - camera.eye);
+    pass.distance = std::max(to_grid - grid.radius, 0.0);
+    // The proxy may reach a little outside the grid box (it encloses voxels with a margin): a quarter radius.
+    pass.back_faces = to_grid - 1.25 * grid.radius <= depth.near_plane;
+    pass.mirrored = glm::determinant(glm::dmat3(instance.model())) < 0;
+    pass.level = choose_level(instance, camera);
+    pass.rect = screen_rect(pass.m, t.width, t.height);
+    passes.push_back(pass);
+  }
+  std::stable_sort(passes.begin(), passes.end(),
+                   [](const InstancePass& a, const InstancePass& b) { return a.distance < b.distance; });
+  stats.objects_drawn = static_cast<int>(passes.size());
+  for (const InstancePass& pass : passes) ++stats.objects_per_level[pass.level];
+  if (!passes.empty()) stats.level = static_cast<int>(passes.front().level);
+  return passes;
 }
 
 FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
@@ -294,7 +367,7 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
     bounds.centre += (s.centre - bounds.centre) * ((radius - bounds.radius) / d);
     bounds.radius = radius;
   };
-  for (const VoxelObject* v : scene.voxels) include(v->grid_bounds());
+  for (const VoxelInstance& v : scene.voxels) include(v.grid_bounds());
   for (const MeshObject* m : scene.meshes) include(m->bounds());
   const DepthRange depth = depth_range_for(camera, bounds);
 
@@ -308,6 +381,8 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   begin_pass("clear");
   const float zero4[4] = {0, 0, 0, 0};
   for (int i = 0; i < 3; ++i) glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, i, zero4);
+  const GLuint no_object[4] = {kNoObject, 0, 0, 0};
+  glClearNamedFramebufferuiv(t.gbuffer_fbo, GL_COLOR, 3, no_object);
   glClearNamedFramebufferfi(t.gbuffer_fbo, GL_DEPTH_STENCIL, 0, 1.0f, 0);
   end_pass();
 
@@ -325,38 +400,41 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
     glStencilFunc(GL_ALWAYS, kStencilTriangle, 0xFF);
     const ShaderProgram& p = programs_->mesh;
     p.use();
-    for (const MeshObject* mesh : scene.meshes) {
-      const ObjectMatrices m = object_matrices(camera, depth, aspect, mesh->model());
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
+      const ObjectMatrices m = object_matrices(camera, depth, aspect, scene.meshes[i]->model());
       set_object_uniforms(p, m, t.width, t.height);
-      mesh->draw();
+      glUniform1ui(p.uniform("object_id"), scene.mesh_id_base + static_cast<std::uint32_t>(i));
+      scene.meshes[i]->draw();
     }
     end_pass();
     check_gl("mesh pass");
   }
 
-  if (settings_.mode != RenderMode::mesh)
-    for (VoxelObject* object : scene.voxels) draw_voxel_object(*object, camera, depth, stats);
+  // Voxel instances nearest first, so that each one's proxy pre-pass is tested against what lies in front.
+  std::vector<InstancePass> passes;
+  if (settings_.mode != RenderMode::mesh) passes = plan_instances(scene, camera, depth, stats);
+  for (InstancePass& pass : passes) draw_voxel_instance(pass, stats);
 
   // Smoothing: the smoothed target starts as a copy of the normals, then the stencil limits the Gaussian
   // to voxel pixels, so triangle pixels keep their normals bit for bit (paper 5.3).
   begin_pass("smooth");
   glCopyImageSubData(t.normal, GL_TEXTURE_2D, 0, 0, 0, 0, t.smoothed, GL_TEXTURE_2D, 0, 0, 0, 0, t.width, t.height, 1);
-  if (settings_.smoothing && settings_.smooth_max > 0 && !scene.voxels.empty() && settings_.mode != RenderMode::mesh) {
+  if (settings_.smoothing && settings_.smooth_max > 0 && !passes.empty()) {
     glBindFramebuffer(GL_FRAMEBUFFER, t.smooth_fbo);
     glDisable(GL_DEPTH_TEST);
     glStencilFunc(GL_EQUAL, kStencilVoxel, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     const ShaderProgram& p = programs_->smooth;
     p.use();
-    const VoxelObject& object = *scene.voxels.front();
+    // Eq. 1's distance unit and the depth tolerance of the nearest instance: the one that fills the most pixels.
+    const VoxelInstance& nearest = *passes.front().instance;
     const glm::dmat4 projection = projection_matrix(camera, depth, aspect);
     set_uniform(p, "inverse_projection", glm::mat4(glm::inverse(projection)));
     glUniform2i(p.uniform("viewport_size"), t.width, t.height);
     set_uniform(p, "max_intensity", settings_.smooth_max);
     set_uniform(p, "min_distance", settings_.smooth_min_distance);
-    set_uniform(p, "distance_unit", static_cast<float>(object.source_bounds().radius));
-    const int level = stats.level >= 0 ? stats.level : static_cast<int>(object.levels().back());
-    set_uniform(p, "depth_tolerance", static_cast<float>(2 * object.cell_size_world(level)));
+    set_uniform(p, "distance_unit", static_cast<float>(nearest.source_bounds().radius));
+    set_uniform(p, "depth_tolerance", static_cast<float>(2 * nearest.cell_size_world(passes.front().level)));
     glBindTextureUnit(0, t.normal);
     glBindTextureUnit(1, t.position);
     glBindVertexArray(t.empty_vertex_array);
@@ -411,7 +489,19 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
     stats.billboards = billboards;
     check_gl("frame statistics");
   }
-  for (const VoxelObject* object : scene.voxels)
+  if (settings_.stats) {
+    for (const InstancePass& pass : passes) {
+      if (!pass.query) continue;
+      GLuint passed = 1;
+      glGetQueryObjectuiv(pass.query, GL_QUERY_RESULT, &passed);
+      stats.objects_occluded += passed == 0;
+      free_queries_.push_back(pass.query);
+    }
+  }
+  std::vector<const VoxelObject*> objects;  // each once, however many instances share it
+  for (const VoxelInstance& v : scene.voxels)
+    if (std::find(objects.begin(), objects.end(), v.object) == objects.end()) objects.push_back(v.object);
+  for (const VoxelObject* object : objects)
     for (const auto& [name, bytes] : object->gpu_bytes()) stats.gpu_bytes[name] += bytes;
   for (const MeshObject* mesh : scene.meshes) stats.gpu_bytes["mesh"] += mesh->gpu_bytes();
   stats.gpu_bytes["targets"] = t.bytes();
@@ -419,21 +509,20 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   return stats;
 }
 
-void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, const DepthRange& depth,
-                                 FrameStats& stats) {
+void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
   Targets& t = *targets_;
-  const ObjectMatrices m = object_matrices(camera, depth, double(t.width) / t.height, object.model());
-  if (outside_frustum(m)) {
-    ++stats.objects_culled;
-    return;
-  }
-  const std::uint32_t level = choose_level(object, camera);
-  const glm::ivec4 rect = screen_rect(m, t.width, t.height);
-  if (settings_.mode == RenderMode::ssbvb || settings_.mode == RenderMode::raytrace) {
+  VoxelObject& object = *pass.instance->object;
+  const ObjectMatrices& m = pass.m;
+  const std::uint32_t level = pass.level;
+  const glm::ivec4 rect = pass.rect;
+  const int rect_width = rect.z - rect.x, rect_height = rect.w - rect.y;
+  // The filter and the ray tracer write every slot of the instance's rectangle and the billboards stay
+  // inside it, so other slots may keep an earlier instance's ids; only the paper's W x H draw reads them all.
+  if (settings_.mode == RenderMode::ssbvb && !settings_.draw_filled_slots_only) {
     const std::uint32_t empty = 0xFFFFFFFFu;  // the empty slot (lookup.glsl LOOKUP_EMPTY)
     glClearNamedBufferData(t.ssbvb, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &empty);
   }
-  if (stats.level < 0) stats.level = static_cast<int>(level);
+  if (settings_.mode != RenderMode::points) stats.filter_pixels += std::uint64_t(rect_width) * rect_height;
   const GpuPointCloud& points = object.points(level);
   const float cell_size = static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(level)));
 
@@ -444,6 +533,9 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
 
     begin_pass("proxy");
     glBindFramebuffer(GL_FRAMEBUFFER, t.prepass_fbo);
+    // Clears and the draw stay inside the instance's rectangle: the filter reads nothing outside it.
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(rect.x, rect.y, rect_width, rect_height);
     const float zero4[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 0, zero4);
     glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 1, zero4);
@@ -452,8 +544,29 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     const ShaderProgram& pre = programs_->prepass;
     pre.use();
     set_object_uniforms(pre, m, t.width, t.height);
-    set_uniform(pre, "object_id", 0.0f);
+    set_uniform(pre, "object_id", static_cast<float>(pass.instance->id));
+    glUniform1i(pre.uniform("occlusion_test"), settings_.occlusion_culling);
+    glBindTextureUnit(1, t.position);
+    glFrontFace(pass.mirrored ? GL_CW : GL_CCW);
+    if (!pass.back_faces) {
+      glEnable(GL_CULL_FACE);
+      glCullFace(GL_BACK);
+    }
+    if (settings_.stats) {
+      if (free_queries_.empty()) {
+        GLuint query = 0;
+        glCreateQueries(GL_ANY_SAMPLES_PASSED, 1, &query);
+        free_queries_.push_back(query);
+      }
+      pass.query = free_queries_.back();
+      free_queries_.pop_back();
+      glBeginQuery(GL_ANY_SAMPLES_PASSED, pass.query);
+    }
     proxy.draw();
+    if (settings_.stats) glEndQuery(GL_ANY_SAMPLES_PASSED);
+    glDisable(GL_CULL_FACE);
+    glFrontFace(GL_CCW);
+    glDisable(GL_SCISSOR_TEST);
     glEnable(GL_STENCIL_TEST);
     end_pass();
     check_gl("proxy pre-pass");
@@ -510,8 +623,13 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
     const ShaderProgram& p = programs_->resolve;
     p.use();
     set_object_uniforms(p, m, t.width, t.height);
+    set_instance_uniforms(p, *pass.instance);
     set_uniform(p, "cell_size", cell_size);
+    // Only the rectangle: the slots outside it may hold an earlier instance's ids.
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(rect.x, rect.y, rect_width, rect_height);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_SCISSOR_TEST);
     end_pass();
     check_gl("resolve pass");
     return;
@@ -520,6 +638,7 @@ void Renderer::draw_voxel_object(VoxelObject& object, const Camera& camera, cons
   const ShaderProgram& p = programs_->billboard;
   p.use();
   set_object_uniforms(p, m, t.width, t.height);
+  set_instance_uniforms(p, *pass.instance);
   set_uniform(p, "cell_size", cell_size);
   const bool from_ssbvb = settings_.mode == RenderMode::ssbvb;
   // A slot holds the first voxel its pixel's ray meets, visible by construction: dropping it as back-facing
@@ -551,16 +670,20 @@ FrameImages Renderer::read_back() const {
   const std::size_t n = images.pixels();
   std::vector<std::uint8_t> colour(n * 4);
   std::vector<float> position(n * 4), normal(n * 4), albedo(n * 4);
+  std::vector<std::uint32_t> object(n);
   glGetTextureImage(t.colour, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(colour.size()), colour.data());
   glGetTextureImage(t.position, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(position.size() * 4), position.data());
   glGetTextureImage(t.smoothed, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(normal.size() * 4), normal.data());
   glGetTextureImage(t.albedo, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(albedo.size() * 4), albedo.data());
+  glGetTextureImage(t.object, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, static_cast<GLsizei>(object.size() * 4),
+                    object.data());
   check_gl("glGetTextureImage(frame)");
   images.colour.resize(n * 4);
   images.depth.resize(n);
   images.normal.resize(n * 3);
   images.albedo.resize(n * 3);
   images.coverage.resize(n);
+  images.object_id.resize(n);
   for (int y = 0; y < t.height; ++y) {
     const std::size_t row_gl = std::size_t(t.height - 1 - y) * t.width;  // GL rows start at the bottom
     for (int x = 0; x < t.width; ++x) {
@@ -571,6 +694,7 @@ FrameImages Renderer::read_back() const {
       images.depth[dst] = images.coverage[dst] ? position[src * 4 + 3] : 0.0f;
       std::copy_n(&normal[src * 4], 3, &images.normal[dst * 3]);
       std::copy_n(&albedo[src * 4], 3, &images.albedo[dst * 3]);
+      images.object_id[dst] = object[src];
     }
   }
   return images;

@@ -105,12 +105,12 @@ TEST(ViewRobustness, FarFromTheOriginRendersAsAtTheOrigin) {
 TEST(ViewRobustness, AutomaticLevelIsTheCoarsestWithCellsAtMostAPixel) {
   const auto package = sphere_package();
   GlContext context;
-  const VoxelObject object(package);
+  VoxelObject object(package);
   for (double distance : {1.5, 3.0, 12.0, 60.0}) {
     const Camera camera = test::orbit_around(package, 30, 20, distance);
     const RenderSettings settings = test::test_settings(128, RenderMode::ssbvb);
     const Renderer renderer(settings);
-    const std::uint32_t level = renderer.choose_level(object, camera);
+    const std::uint32_t level = renderer.choose_level(&object, camera);
     // The pixel footprint at the nearest point of the source bounds, computed independently here.
     const Sphere bounds = object.source_bounds();
     const double nearest = glm::length(camera.eye - bounds.centre) - bounds.radius;

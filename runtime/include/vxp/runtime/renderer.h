@@ -52,20 +52,51 @@ struct RenderSettings {
   glm::vec3 light_direction{-0.4f, 0.6f, 0.7f};  // towards the light, view space (normalized on use)
   float ambient = 0.2f;
   glm::vec3 background{0.0f, 0.0f, 0.0f};  // sRGB in [0,1]; PNG alpha is 0 there
+  // Instances whose bounding sphere projects to a smaller diameter (pixels) are skipped; 0 draws all.
+  float skip_below_pixels = 0.0f;
+  // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
+  // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
+  bool occlusion_culling = true;
   bool stats = false;                      // GPU timer queries and counters (costs a little; off for timing runs)
 };
 
-struct Scene {
-  std::vector<VoxelObject*> voxels;  // uploads happen on first use, so not const
-  std::vector<const MeshObject*> meshes;
+// One placement of a voxel object. Instances of one object share its GPU data (points, lookup tables,
+// proxy); each has its own transform, object id and tint.
+struct VoxelInstance {
+  VoxelInstance(VoxelObject* object_ = nullptr) : object(object_) {}  // NOLINT: a bare object is one instance
+  VoxelObject* object;                // uploads happen on first use, so not const
+  glm::dmat4 transform{1};            // applied after the object's own placement (world -> world)
+  std::uint32_t id = 0;               // the scene's object id, written to the G-buffer's object-id target
+  glm::vec3 tint{1.0f, 1.0f, 1.0f};  // multiplies the albedo, linear
+
+  glm::dmat4 model() const;  // normalized object space [-1,1]^3 -> world
+  Sphere source_bounds() const;
+  Sphere grid_bounds() const;
+  double cell_size_world(std::uint32_t level) const;
 };
+
+struct Scene {
+  std::vector<VoxelInstance> voxels;
+  std::vector<const MeshObject*> meshes;  // mesh i has object id mesh_id_base + i
+  std::uint32_t mesh_id_base = 0x80000000u;
+};
+
+constexpr std::uint32_t kNoObject = 0xFFFFFFFFu;
 
 struct FrameStats {
   std::vector<std::pair<std::string, double>> gpu_ms;  // per pass, in order (stats only)
   double gpu_total_ms = 0;
   double cpu_ms = 0;  // render() wall time, including the wait for the GPU
-  int level = -1;     // drawn level of the first voxel object, -1 when none was drawn
+  int level = -1;     // drawn level of the nearest drawn voxel instance, -1 when none was drawn
+  // Voxel instances: outside the view frustum (no GPU work at all), smaller on screen than
+  // settings.skip_below_pixels (none either), drawn, and drawn but found hidden behind what was drawn
+  // before them (the proxy pre-pass passed no fragment, so the filter found nothing and no billboard).
   int objects_culled = 0;
+  int objects_skipped = 0;
+  int objects_drawn = 0;
+  int objects_occluded = 0;
+  std::map<std::uint32_t, int> objects_per_level;  // drawn instances by level
+  std::uint64_t filter_pixels = 0;                 // pixels the filter (or ray tracer) dispatched over
   std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
   double mean_steps = 0;           // march / traversal loop steps per filled slot
   std::uint32_t max_steps = 0;
@@ -83,6 +114,7 @@ struct FrameImages {
   std::vector<float> normal;           // xyz per pixel, view space, after smoothing
   std::vector<float> albedo;           // linear RGB per pixel
   std::vector<std::uint8_t> coverage;  // 0 nothing, 1 triangle, 2 voxel
+  std::vector<std::uint32_t> object_id;  // the instance's (or mesh's) id, kNoObject where nothing
   std::size_t pixels() const { return std::size_t(width) * height; }
 };
 
@@ -102,15 +134,18 @@ class Renderer {
   FrameStats render(const Scene& scene, const Camera& camera);
   FrameImages read_back() const;
 
-  // The level `render` draws `object` at from `camera`: settings().lod if set (it must be stored), else the
-  // level whose cells are at most a pixel wide at the object's nearest point, limited to the stored levels.
-  std::uint32_t choose_level(const VoxelObject& object, const Camera& camera) const;
+  // The level `render` draws `instance` at from `camera`: settings().lod if set (it must be stored), else the
+  // level whose cells are at most a pixel wide at the instance's nearest point, limited to the stored levels.
+  std::uint32_t choose_level(const VoxelInstance& instance, const Camera& camera) const;
 
  private:
   struct Targets;
   struct Programs;
-  struct ObjectPass;
-  void draw_voxel_object(VoxelObject& object, const Camera& camera, const DepthRange& depth, FrameStats& stats);
+  struct InstancePass;
+  // The instances to draw this frame, nearest first; counts the culled and skipped ones.
+  std::vector<InstancePass> plan_instances(const Scene& scene, const Camera& camera, const DepthRange& depth,
+                                           FrameStats& stats);
+  void draw_voxel_instance(InstancePass& pass, FrameStats& stats);
   void begin_pass(const char* name);
   void end_pass();
   const ShaderProgram& filter_program(const GpuLookupTable& table);
@@ -124,6 +159,7 @@ class Renderer {
   };
   std::vector<PassTimer> timers_;  // this frame's passes
   std::vector<unsigned> free_timers_;
+  std::vector<unsigned> free_queries_;  // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
 };
 
 }  // namespace vxp

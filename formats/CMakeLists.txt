@@ -3,9 +3,11 @@ add_library(vxp_formats STATIC
   src/codec.cpp
   src/error.cpp
   src/lod_points.cpp
+  src/lod_points_codec.cpp
   src/lookup_pages.cpp
   src/mapped_file.cpp
   src/metadata.cpp
+  src/occupancy_code.cpp
   src/package_layout.cpp
   src/package_reader.cpp
   src/package_writer.cpp

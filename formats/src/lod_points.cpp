@@ -32,6 +32,16 @@ std::uint64_t spread_bits(std::uint32_t v) {
   return x;
 }
 
+std::uint32_t compact_bits(std::uint64_t x) {
+  x &= 0x1249249249249249ULL;
+  x = (x ^ (x >> 2)) & 0x10c30c30c30c30c3ULL;
+  x = (x ^ (x >> 4)) & 0x100f00f00f00f00fULL;
+  x = (x ^ (x >> 8)) & 0x1f0000ff0000ffULL;
+  x = (x ^ (x >> 16)) & 0x1f00000000ffffULL;
+  x = (x ^ (x >> 32)) & 0x1fffffULL;
+  return static_cast<std::uint32_t>(x);
+}
+
 }  // namespace
 
 std::uint32_t encode_octahedral(glm::vec3 n) {
@@ -78,14 +88,8 @@ std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   return spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
 }
 
-std::span<const PointRecord> point_records(std::span<const std::byte> raw, std::uint64_t count,
-                                           const std::string& where) {
-  if (raw.size() % sizeof(PointRecord) != 0 || raw.size() / sizeof(PointRecord) != count)
-    throw Error(ErrorKind::bad_input, where + ": " + std::to_string(raw.size()) + " bytes are not " +
-                                          std::to_string(count) + " point records of 20 bytes");
-  if (reinterpret_cast<std::uintptr_t>(raw.data()) % alignof(PointRecord) != 0)
-    throw Error(ErrorKind::usage, where + ": point records must start at a 4-byte aligned address");
-  return {reinterpret_cast<const PointRecord*>(raw.data()), static_cast<std::size_t>(count)};
+glm::u32vec3 morton_decode(std::uint64_t code) {
+  return {compact_bits(code), compact_bits(code >> 1), compact_bits(code >> 2)};
 }
 
 }  // namespace vxp

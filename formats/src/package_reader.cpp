@@ -40,10 +40,12 @@ void PackageReader::parse_header_and_toc() {
   if (header.magic != pkg::kMagic) throw_bad_input(path, "header", "not a vxp package (wrong magic)");
   // The version is checked before the checksum: a newer major version may lay the header out differently.
   if (header.major != pkg::kFormatMajor)
-    throw_bad_input(path, "header",
-                    "package format " + std::to_string(header.major) + "." + std::to_string(header.minor) +
-                        "; this vxp reads format " + std::to_string(pkg::kFormatMajor) + ".x" +
-                        (header.major > pkg::kFormatMajor ? " (a newer vxp wrote it)" : ""));
+    throw_bad_input(
+        path, "header",
+        "package format " + std::to_string(header.major) + "." + std::to_string(header.minor) +
+            "; this vxp reads format " + std::to_string(pkg::kFormatMajor) + ".x" +
+            (header.major > pkg::kFormatMajor ? " (a newer vxp wrote it)"
+                                              : " (an older vxp wrote it; convert the mesh again with this vxp)"));
   if (checksum(bytes.first(56)) != header.header_checksum)
     throw_bad_input(path, "header", "header checksum mismatch (corrupted)");
   if (header.file_size != bytes.size())

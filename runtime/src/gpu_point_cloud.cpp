@@ -4,6 +4,7 @@
 
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/shader_program.h"
@@ -14,8 +15,7 @@ GpuPointCloud::GpuPointCloud(const PackageReader& reader, std::uint32_t level) :
   const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
   if (!section)
     throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
-  const auto raw = reader.read(*section);
-  const auto records = point_records(raw, section->item_count, reader.where(*section));
+  const auto records = read_lod_points(reader, level);
   count_ = records.size();
   // glDispatchCompute counts groups in 32 bits and lookup ids are 32-bit; one level fits either way.
   if (count_ > 0xFFFFFFFEull)
@@ -27,9 +27,9 @@ GpuPointCloud::GpuPointCloud(const PackageReader& reader, std::uint32_t level) :
     throw Error(ErrorKind::environment, reader.where(*section) + ": " + std::to_string(count_) +
                                             " points are more than this driver's buffer textures hold (" +
                                             std::to_string(max_texels / 5) + "); draw a coarser level (--lod)");
-  bytes_ = std::max<std::uint64_t>(raw.size(), 20);
+  bytes_ = std::max<std::uint64_t>(records.size() * sizeof(PointRecord), 20);
   glCreateBuffers(1, &records_);
-  glNamedBufferStorage(records_, static_cast<GLsizeiptr>(bytes_), raw.empty() ? nullptr : raw.data(), 0);
+  glNamedBufferStorage(records_, static_cast<GLsizeiptr>(bytes_), records.empty() ? nullptr : records.data(), 0);
   glCreateTextures(GL_TEXTURE_BUFFER, 1, &texture_);
   glTextureBuffer(texture_, GL_R32UI, records_);
   check_gl("glTextureBuffer(point records)");

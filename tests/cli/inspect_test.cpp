@@ -9,6 +9,7 @@
 #include "test_support.h"
 #include "tools/inspect/inspect.h"
 #include "vxp/formats/error.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_writer.h"
@@ -18,8 +19,11 @@ using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
 namespace {
 
-// A package whose only flaw is one lookup cell naming the wrong point.
-void write_package_with_bad_lookup(const std::filesystem::path& path, std::uint32_t wrong_id) {
+// A package whose only flaw is its lookup page: two points at x = 0 and 1, and a page whose occupied
+// cells are x = 0 and `second_x`, naming points first_point and first_point + 1 (a page stores only its
+// occupancy, so a wrong first_point or a wrong cell is how a lookup names the wrong point).
+void write_package_with_bad_lookup(const std::filesystem::path& path, std::uint32_t first_point,
+                                   std::uint32_t second_x) {
   PackageWriter writer(path);
   Metadata m;
   m.source_file = "two points on a line";
@@ -31,12 +35,12 @@ void write_package_with_bad_lookup(const std::filesystem::path& path, std::uint3
     p.cell = {x, 0, 0};
     records.push_back(encode_point(p));
   }
-  writer.add(pkg::SectionKind::lod_points, 2, std::as_bytes(std::span(records)), {.item_count = 2});
+  writer.add(pkg::SectionKind::lod_points, 2, encode_lod_points(records, 2), {.item_count = 2});
   LookupPagesBuilder builder(2, {4, 4, 4});
   std::vector<std::uint32_t> cells(64, kEmptyCell);
-  cells[0] = 0;
-  cells[1] = wrong_id;
-  builder.add_page({0, 0, 0}, cells, 0, 2);
+  cells[0] = first_point;
+  cells[second_x] = first_point + 1;
+  builder.add_page({0, 0, 0}, cells, first_point, 2);
   builder.write(writer);
   writer.commit();
 }
@@ -51,7 +55,7 @@ TEST(Verify, AGoodPackagePasses) {
 
 TEST(Verify, ALookupCellNamingAPointOfAnotherCellIsFound) {
   const auto path = test::scratch_dir() / "bad.vxp";
-  write_package_with_bad_lookup(path, 0);
+  write_package_with_bad_lookup(path, 0, 2);
   try {
     verify_package(PackageReader(path));
     FAIL();
@@ -62,12 +66,12 @@ TEST(Verify, ALookupCellNamingAPointOfAnotherCellIsFound) {
 
 TEST(Verify, ALookupIdBeyondThePointCountIsFound) {
   const auto path = test::scratch_dir() / "bad.vxp";
-  write_package_with_bad_lookup(path, 7);
+  write_package_with_bad_lookup(path, 6, 1);
   try {
     verify_package(PackageReader(path));
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("names point 7 of 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("names point 6 of 2"), std::string::npos) << e.what();
   }
 }
 

@@ -67,10 +67,8 @@ TEST(LodPoints, MortonCodeInterleavesXFirst) {
   EXPECT_EQ(morton_code((1u << 21) - 1, 0, 0), 0x1249249249249249ull);
 }
 
-TEST(LodPoints, ViewRejectsSizesThatAreNotWholeRecords) {
-  std::vector<std::byte> raw(41);
-  EXPECT_THROW(point_records(raw, 2, "x"), Error);
-  raw.resize(40);
-  EXPECT_EQ(point_records(raw, 2, "x").size(), 2u);
-  EXPECT_THROW(point_records(raw, 3, "x"), Error);
+TEST(LodPoints, MortonDecodeInvertsMortonCode) {
+  for (std::uint32_t x : {0u, 1u, 5u, 65535u, (1u << 21) - 1})
+    for (std::uint32_t y : {0u, 3u, 4096u})
+      for (std::uint32_t z : {0u, 7u, 65535u}) EXPECT_EQ(morton_decode(morton_code(x, y, z)), glm::u32vec3(x, y, z));
 }

@@ -8,6 +8,7 @@
 #include "test_support.h"
 #include "vxp/formats/codec.h"
 #include "vxp/formats/error.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
@@ -21,6 +22,7 @@ void read_everything(const std::filesystem::path& path) {
   const PackageReader reader(path);
   for (const auto& s : reader.sections()) reader.read(s);
   read_metadata(reader);
+  for (auto level : reader.levels(pkg::SectionKind::lod_points)) read_lod_points(reader, level);
   for (auto level : reader.levels(pkg::SectionKind::page_directory)) {
     const LookupPages pages(reader, level);
     for (const auto& e : pages.entries()) pages.read_page(e);
@@ -146,18 +148,42 @@ TEST(PackageCorruption, ANewerMajorVersionIsRefusedNamingBothVersions) {
   const Sample s = make_sample();
   auto bytes = s.bytes;
   pkg::Header h = s.header;
-  h.major = 2;
+  h.major = 3;
   h.minor = 3;
   std::memcpy(bytes.data(), &h, sizeof h);
   reseal(bytes);
-  test::write_file(s.dir / "v2.vxp", bytes);
+  test::write_file(s.dir / "v3.vxp", bytes);
   try {
-    PackageReader r(s.dir / "v2.vxp");
+    PackageReader r(s.dir / "v3.vxp");
     FAIL();
   } catch (const Error& e) {
     const std::string message = e.what();
-    EXPECT_NE(message.find("format 2.3"), std::string::npos) << message;
-    EXPECT_NE(message.find("reads format 1.x"), std::string::npos) << message;
+    EXPECT_NE(message.find("format 3.3"), std::string::npos) << message;
+    EXPECT_NE(message.find("reads format 2.x"), std::string::npos) << message;
+  }
+}
+
+// Format 1.0 stored 20-byte point records and u32 lookup pages; 2.0 refuses such packages at the header
+// rather than misreading their sections (SPEC.md, "Version history").
+TEST(PackageCorruption, AFormat1PackageIsRefusedAskingForANewConversion) {
+  const Sample s = make_sample();
+  auto bytes = s.bytes;
+  pkg::Header h = s.header;
+  h.major = 1;
+  h.minor = 0;
+  std::memcpy(bytes.data(), &h, sizeof h);
+  reseal(bytes);
+  test::write_file(s.dir / "v1.vxp", bytes);
+  try {
+    PackageReader r(s.dir / "v1.vxp");
+    FAIL();
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.kind(), ErrorKind::bad_input);
+    EXPECT_NE(message.find("v1.vxp"), std::string::npos) << message;
+    EXPECT_NE(message.find("format 1.0"), std::string::npos) << message;
+    EXPECT_NE(message.find("reads format 2.x"), std::string::npos) << message;
+    EXPECT_NE(message.find("convert the mesh again"), std::string::npos) << message;
   }
 }
 

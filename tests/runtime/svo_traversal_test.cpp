@@ -108,12 +108,9 @@ void write_octree_package(const std::filesystem::path& path, std::span<const Fin
 }
 
 std::vector<glm::u32vec3> level_cells(const PackageReader& reader, std::uint32_t level) {
-  const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
-  if (!section) return {};
-  const auto raw = reader.read(*section);
+  if (!reader.find(pkg::SectionKind::lod_points, level)) return {};
   std::vector<glm::u32vec3> cells;
-  for (const PointRecord& r : point_records(raw, section->item_count, reader.where(*section)))
-    cells.emplace_back(r.x, r.y, r.z);
+  for (const PointRecord& r : read_lod_points(reader, level)) cells.emplace_back(r.x, r.y, r.z);
   return cells;
 }
 

@@ -15,6 +15,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_writer.h"
@@ -109,7 +110,8 @@ std::uint64_t write_sphere_package(const std::filesystem::path& path, const Samp
     const auto points = sphere_points(level);
     std::vector<PointRecord> records;
     for (const auto& p : points) records.push_back(encode_point(p));
-    writer.add(pkg::SectionKind::lod_points, level, std::as_bytes(std::span(records)),
+    // 16-bit normals at rest: the records read back exactly as encode_point made them.
+    writer.add(pkg::SectionKind::lod_points, level, encode_lod_points(records, level, 16),
                {.codec = options.codec, .item_count = records.size()});
 
     const std::uint32_t ps = std::min(options.page_size, 1u << level);

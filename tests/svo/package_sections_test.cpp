@@ -41,8 +41,11 @@ float srgb_to_linear(float s) { return s <= 0.04045f ? s / 12.92f : std::pow((s 
 
 TEST(LodPointsStage, DecodedPointsReproduceTheOctreeWithinQuantization) {
   const SparseVoxelOctree svo = sphere_octree(6);
+  // Through the package: written at the default normal bits, read back and decoded.
+  const auto path = write_octree_package(test::scratch_dir() / "s.vxp", svo, {});
+  const PackageReader reader(path);
   for (std::uint32_t level = 0; level <= 6; ++level) {
-    const auto records = lod_point_records(svo.levels[level]);
+    const auto records = read_lod_points(reader, level);
     ASSERT_EQ(records.size(), svo.voxel_count(level));
     for (std::size_t i = 0; i < records.size(); ++i) {
       const Point p = decode_point(records[i]);
@@ -51,7 +54,7 @@ TEST(LodPointsStage, DecodedPointsReproduceTheOctreeWithinQuantization) {
       // atan2(|a x b|, a . b) in double: acos near 1 would drown the error in rounding.
       const glm::dvec3 a(p.normal), b(cell.normal());
       const double angle = std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)) * 180 / M_PI;
-      EXPECT_LE(angle, kOctahedralMaxErrorDegrees) << "level " << level << " point " << i;
+      EXPECT_LE(angle, normal_max_error_degrees(kDefaultNormalBits)) << "level " << level << " point " << i;
       EXPECT_NEAR(p.uv.x, cell.uv.x, 0.5 / 65535 + 1e-7);
       // sRGB8 rounding: within half a step in sRGB space.
       EXPECT_NEAR(std::pow(srgb_to_linear(p.srgba.g / 255.0f), 1 / 2.4), std::pow(cell.albedo().g, 1 / 2.4), 0.01);

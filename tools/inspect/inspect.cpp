@@ -14,6 +14,7 @@
 #include "tools/common/atomic_output.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/proxy_mesh.h"
@@ -92,8 +93,16 @@ json inspect_package(const PackageReader& reader) {
     out["metadata"] = to_json(m);
     // The whole package (every level, all attributes) against the voxels of the finest level.
     if (const SectionInfo* finest = reader.find(pkg::SectionKind::lod_points, m.grid.finest_level);
-        finest && finest->item_count > 0)
+        finest && finest->item_count > 0) {
       out["bytes_per_finest_voxel"] = double(reader.file_size()) / double(finest->item_count);
+      // Each kind summed over every level, against the same voxels: where the package's bytes go.
+      json by_kind = json::object();
+      for (const auto& s : reader.sections()) {
+        const std::string kind = kind_name(s);
+        by_kind[kind] = by_kind.value(kind, 0.0) + double(s.stored_size) / double(finest->item_count);
+      }
+      out["bytes_per_finest_voxel_by_kind"] = by_kind;
+    }
   }
   return out;
 }
@@ -152,11 +161,8 @@ std::string format_inspection(const json& summary) {
 namespace {
 
 std::vector<PointRecord> level_points(const PackageReader& reader, std::uint32_t level) {
-  const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
-  if (!section) return {};
-  const auto raw = reader.read(*section);
-  const auto records = point_records(raw, section->item_count, reader.where(*section));
-  return {records.begin(), records.end()};
+  if (!reader.find(pkg::SectionKind::lod_points, level)) return {};
+  return read_lod_points(reader, level);
 }
 
 // svo_nodes[l]: one mask per point of level l, each naming exactly the points of level l+1 in that cell.
@@ -281,8 +287,7 @@ std::uint64_t verify_package(const PackageReader& reader) {
     if (level > metadata.grid.finest_level)
       throw Error(ErrorKind::bad_input, where + ": level is finer than the grid's finest level " +
                                             std::to_string(metadata.grid.finest_level));
-    const auto raw = reader.read(section);
-    const auto points = point_records(raw, section.item_count, where);
+    const auto points = read_lod_points(reader, level);
     const std::uint32_t cells = 1u << level;
     std::uint64_t previous = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -377,8 +382,7 @@ void extract_points(const PackageReader& reader, const Metadata& metadata, std::
     throw_bad_input(reader.path(), section->label(),
                     "level is finer than the grid's finest level " + std::to_string(metadata.grid.finest_level));
   if (output.extension() != ".ply") throw Error(ErrorKind::usage, output.string() + ": points are written as .ply");
-  const auto raw = reader.read(*section);
-  const auto records = point_records(raw, section->item_count, reader.where(*section));
+  const auto records = read_lod_points(reader, level);
   ExportMesh mesh;
   mesh.request_vertex_normals();
   mesh.request_vertex_colors();

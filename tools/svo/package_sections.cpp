@@ -18,15 +18,13 @@ std::string size_name(const std::array<std::uint32_t, 3>& s) {
   return std::to_string(s[0]) + "x" + std::to_string(s[1]) + "x" + std::to_string(s[2]);
 }
 
-// A page's cells are one contiguous run of Morton order exactly when its bits are the lowest bits of the
-// interleaving x0 y0 z0 x1 y1 z1 ...: sizes 2^k x 2^k x 2^k, 2^(k+1) x 2^k x 2^k or 2^(k+1) x 2^(k+1) x 2^k
-// (the GPU shape 32x32x16 is one). Then a page's points are one range of the level's Morton-ordered points.
+// A page's points must be one range of the level's Morton-ordered points (the GPU shape 32x32x16 is such
+// a page), so that the page stores only which cells are occupied.
 void check_page_shape(const std::array<std::uint32_t, 3>& s) {
   for (auto v : s)
     if (v == 0 || !std::has_single_bit(v) || v > 256)
       throw Error(ErrorKind::usage, "page size " + size_name(s) + ": each side must be a power of two up to 256");
-  const int a = std::countr_zero(s[0]), b = std::countr_zero(s[1]), c = std::countr_zero(s[2]);
-  if (!(a >= b && b >= c && c >= a - 1))
+  if (!is_morton_run_page(s))
     throw Error(ErrorKind::usage, "page size " + size_name(s) +
                                       ": must be n x n x n, 2n x n x n or 2n x 2n x n (a page must be one Morton run)");
 }
@@ -63,10 +61,10 @@ std::vector<PointRecord> lod_point_records(const SvoLevel& level) {
   return records;
 }
 
-void write_lod_points(PackageWriter& writer, const SparseVoxelOctree& svo, pkg::Codec codec) {
+void write_lod_points(PackageWriter& writer, const SparseVoxelOctree& svo, pkg::Codec codec, unsigned normal_bits) {
   for (std::uint32_t level = 0; level <= svo.finest_level; ++level) {
     const auto records = lod_point_records(svo.levels[level]);
-    writer.add(pkg::SectionKind::lod_points, level, std::as_bytes(std::span(records)),
+    writer.add(pkg::SectionKind::lod_points, level, encode_lod_points(records, level, normal_bits),
                {.codec = codec, .item_count = records.size()});
   }
 }

@@ -9,6 +9,7 @@
 
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
 #include "vxp/formats/proxy_mesh.h"
@@ -51,6 +52,11 @@ nlohmann::json sections_of(const std::filesystem::path& package, const std::vect
   for (const auto& s : reader.sections())
     if (std::find(kinds.begin(), kinds.end(), s.kind) != kinds.end()) out[s.label()] = s.stored_size;
   return out;
+}
+
+nlohmann::json lod_points_record(pkg::Codec codec, unsigned normal_bits) {
+  return {{"version", VXP_VERSION_STRING},
+          {"parameters", {{"codec", pkg::codec_name(codec)}, {"normal_bits", normal_bits}}}};
 }
 
 }  // namespace
@@ -97,11 +103,10 @@ nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, co
 }
 
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
-                                      const std::filesystem::path& package) {
-  metadata.stages["extract-lod-points"] = {{"version", VXP_VERSION_STRING},
-                                           {"parameters", {{"codec", pkg::codec_name(codec)}}}};
+                                      const std::filesystem::path& package, unsigned normal_bits) {
+  metadata.stages["extract-lod-points"] = lod_points_record(codec, normal_bits);
   update_package(package, metadata, {pkg::SectionKind::lod_points},
-                 [&](PackageWriter& w) { write_lod_points(w, svo, codec); });
+                 [&](PackageWriter& w) { write_lod_points(w, svo, codec, normal_bits); });
   return {{"stage", "extract-lod-points"}, {"sections", sections_of(package, {pkg::SectionKind::lod_points})}};
 }
 
@@ -117,11 +122,8 @@ nlohmann::json run_bake_lookup(const std::filesystem::path& package, const Looku
     if (point_levels.empty())
       throw_bad_input(package, "lod_points", "the package has no points to bake (run extract-lod-points first)");
     for (std::uint32_t level : point_levels) {
-      const SectionInfo& s = *reader.find(pkg::SectionKind::lod_points, level);
-      const auto raw = reader.read(s);
-      const auto records = point_records(raw, s.item_count, reader.where(s));
       levels.resize(std::max<std::size_t>(levels.size(), level + 1));
-      levels[level].assign(records.begin(), records.end());
+      levels[level] = read_lod_points(reader, level);
     }
   }
   metadata.stages["bake-lookup"] = {{"version", VXP_VERSION_STRING},
@@ -174,9 +176,7 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
     std::uint32_t level = levels.front();
     for (auto l : levels)
       if (l <= options.proxy_level) level = l;
-    const SectionInfo& s = *reader.find(pkg::SectionKind::lod_points, level);
-    const auto raw = reader.read(s);
-    proxy = build_enclosing_proxy(point_records(raw, s.item_count, reader.where(s)), level, options, &report);
+    proxy = build_enclosing_proxy(read_lod_points(reader, level), level, options, &report);
   }
   metadata.stages["simplify-proxy"] = proxy_record(options, report);
   update_package(package, metadata, {pkg::SectionKind::proxy_mesh}, [&](PackageWriter& w) { write_proxy(w, proxy); });
@@ -190,8 +190,7 @@ nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata me
                                        const std::filesystem::path& package) {
   const std::string version = VXP_VERSION_STRING;
   metadata.stages["build-svo"] = {{"version", version}, {"parameters", {{"codec", "zstd"}}}};
-  metadata.stages["extract-lod-points"] = {{"version", version},
-                                           {"parameters", {{"codec", pkg::codec_name(options.points_codec)}}}};
+  metadata.stages["extract-lod-points"] = lod_points_record(options.points_codec, options.normal_bits);
   metadata.stages["bake-lookup"] = {{"version", version},
                                     {"parameters",
                                      {{"page_size", options.lookup.page_size},
@@ -207,7 +206,7 @@ nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata me
   };
   PackageWriter writer(package);
   timed("build-svo", [&] { write_svo_nodes(writer, svo); });
-  timed("extract-lod-points", [&] { write_lod_points(writer, svo, options.points_codec); });
+  timed("extract-lod-points", [&] { write_lod_points(writer, svo, options.points_codec, options.normal_bits); });
   timed("bake-lookup", [&] {
     for (std::uint32_t level = 0; level <= svo.finest_level; ++level)
       write_lookup_level(writer, level, lod_point_records(svo.levels[level]), options.lookup);

@@ -33,8 +33,9 @@ SparseVoxelOctree octree_of(const VoxelGridSet& grids);
 
 // Each returns what it wrote: {"stage", "sections": {label: stored bytes}, ...}.
 nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, const std::filesystem::path& package);
+// `normal_bits`: per octahedral component at rest (lod_points_codec.h).
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
-                                      const std::filesystem::path& package);
+                                      const std::filesystem::path& package, unsigned normal_bits = kDefaultNormalBits);
 nlohmann::json run_bake_lookup(const std::filesystem::path& package, const LookupOptions& options);
 
 // simplify-proxy: lod_points of the proxy level -> proxy_mesh (tools/proxy/enclosing_proxy.h).
@@ -42,6 +43,7 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
 
 struct ConvertOptions {
   pkg::Codec points_codec = pkg::Codec::zstd;
+  unsigned normal_bits = kDefaultNormalBits;  // lod_points normals at rest (lod_points_codec.h)
   LookupOptions lookup;
   ProxyOptions proxy;
 };

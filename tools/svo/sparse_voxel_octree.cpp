@@ -15,16 +15,6 @@ namespace vxp {
 
 namespace {
 
-std::uint32_t compact_bits(std::uint64_t x) {
-  x &= 0x1249249249249249ULL;
-  x = (x ^ (x >> 2)) & 0x10c30c30c30c30c3ULL;
-  x = (x ^ (x >> 4)) & 0x100f00f00f00f00fULL;
-  x = (x ^ (x >> 8)) & 0x1f0000ff0000ffULL;
-  x = (x ^ (x >> 16)) & 0x1f00000000ffffULL;
-  x = (x ^ (x >> 32)) & 0x1fffffULL;
-  return static_cast<std::uint32_t>(x);
-}
-
 std::string cell_name(glm::u32vec3 c) {
   return "voxel (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + ")";
 }
@@ -34,10 +24,6 @@ std::string cell_name(glm::u32vec3 c) {
 glm::vec3 SvoCell::normal() const {
   const float length = glm::length(normal_sum);
   return length > 0 ? normal_sum / length : glm::vec3(0, 0, 1);
-}
-
-glm::u32vec3 morton_decode(std::uint64_t code) {
-  return {compact_bits(code), compact_bits(code >> 1), compact_bits(code >> 2)};
 }
 
 SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t finest_level) {

@@ -62,7 +62,4 @@ struct SparseVoxelOctree {
 // cell outside the grid or a cell given twice, naming it.
 SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t finest_level);
 
-// Decodes a Morton code of svo / lod_points order into its cell.
-glm::u32vec3 morton_decode(std::uint64_t code);
-
 }  // namespace vxp

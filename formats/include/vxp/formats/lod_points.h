@@ -1,5 +1,6 @@
-// The lod_points section: the voxel point cloud of one level (paper 4.1), 20 bytes a point, read in
-// place by the GPU as five 32-bit words (GLSL unpackSnorm2x16 / unpackUnorm2x16 / unpackUnorm4x8).
+// The point records of the voxel point cloud (paper 4.1): 20 bytes a point, read by the GPU as five
+// 32-bit words (GLSL unpackSnorm2x16 / unpackUnorm2x16 / unpackUnorm4x8). The lod_points section stores
+// them compactly at rest (lod_points_codec.h); decoding yields these records.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +14,7 @@
 
 namespace vxp {
 
-// On disk (SPEC.md, "lod_points"). Points of a level are in Morton order of their cell.
+// As the GPU reads them (SPEC.md, "Point records"). Points of a level are in Morton order of their cell.
 struct PointRecord {
   std::uint16_t x, y, z;   // cell at this level, 0 .. 2^level - 1
   std::uint16_t material;  // index into the materials section
@@ -43,10 +44,7 @@ Point decode_point(const PointRecord& record);
 
 // Morton (Z-order) code of a cell, x in the lowest bit: the order of points in a level.
 std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z);
-
-// Views raw section bytes as records. Throws vxp::Error (bad_input) naming `where` when the byte count is
-// not a whole number of records or disagrees with `count`.
-std::span<const PointRecord> point_records(std::span<const std::byte> raw, std::uint64_t count,
-                                           const std::string& where);
+// The cell of a Morton code (21 bits per axis).
+glm::u32vec3 morton_decode(std::uint64_t code);
 
 }  // namespace vxp

@@ -2,6 +2,11 @@
 // page_size cells. Only non-empty pages are stored, each compressed on its own in the lookup_pages
 // section; the page_directory section says where each page's bytes and points are. A runtime reads the
 // directory once and then any single page, touching only that page's bytes.
+//
+// A page's points are one run of the level's Morton order starting at the entry's first_point, so a page
+// stores only which of its cells are occupied (an occupancy code, occupancy_code.h): the id of a cell is
+// first_point + its rank among the page's occupied cells in Morton order. That is 0.3 bytes a point at
+// rest where a table of u32 ids took 3.7; read_page rebuilds the id table.
 #pragma once
 
 #include <array>
@@ -19,11 +24,17 @@ class PackageWriter;
 struct SectionInfo;
 
 inline constexpr std::uint32_t kEmptyCell = 0xFFFFFFFFu;
+// page_directory cell_format: a page's bytes are the occupancy code of its cells (SPEC.md).
+inline constexpr std::uint32_t kCellFormatOccupancy = 2;
+
+// Whether a page of `size` cells is one run of Morton order: 2^k x 2^k x 2^k, 2^(k+1) x 2^k x 2^k or
+// 2^(k+1) x 2^(k+1) x 2^k (each side a power of two up to 256). Only such pages can be stored.
+bool is_morton_run_page(const std::array<std::uint32_t, 3>& size);
 
 // Page directory header (32 bytes) and entries (64 bytes each), as on disk (SPEC.md, "page_directory").
 struct PageDirectoryHeader {
   std::uint32_t page_size[3];  // cells per page along x, y, z; each a power of two
-  std::uint32_t cell_format;   // 1: u32 point id, kEmptyCell for empty
+  std::uint32_t cell_format;   // kCellFormatOccupancy
   std::uint32_t grid_cells;    // cells per axis at this level (2^level)
   std::uint32_t reserved;
   std::uint64_t page_count;
@@ -32,10 +43,10 @@ static_assert(sizeof(PageDirectoryHeader) == 32);
 
 struct PageEntry {
   std::uint32_t page[3];  // page coordinate (cell / page_size)
-  std::uint32_t codec;    // pkg::Codec of this page's bytes
+  std::uint32_t codec;    // pkg::Codec of this page's bytes: zstd, or none where zstd would not shrink them
   std::uint64_t offset;   // from the start of the lookup_pages section
   std::uint32_t stored_size;
-  std::uint32_t raw_size;     // page_size[0] * page_size[1] * page_size[2] * 4
+  std::uint32_t raw_size;     // bytes of the page's occupancy code
   std::uint64_t checksum;     // XXH3-64 of the stored bytes
   std::uint64_t first_point;  // the page's points are [first_point, first_point + point_count)
   std::uint32_t point_count;  // non-empty cells in the page
@@ -49,7 +60,9 @@ class LookupPagesBuilder {
  public:
   LookupPagesBuilder(std::uint32_t level, std::array<std::uint32_t, 3> page_size, pkg::Codec codec = pkg::Codec::zstd,
                      int zstd_level = kDefaultZstdLevel);
-  // `cells` holds page_size x*y*z ids, x fastest. An all-empty page is not stored (usage error).
+  // `cells` holds page_size x*y*z ids, x fastest; the ids must be first_point + 0 .. point_count - 1 in
+  // the Morton order of their cells (the only tables a page can store). An all-empty page is not stored.
+  // Throws vxp::Error (usage) for either.
   void add_page(std::array<std::uint32_t, 3> page, std::span<const std::uint32_t> cells, std::uint64_t first_point,
                 std::uint32_t point_count);
   // Sorts the directory by Morton code of the page coordinate and appends both sections.
@@ -60,6 +73,7 @@ class LookupPagesBuilder {
   std::array<std::uint32_t, 3> page_size_;
   pkg::Codec codec_;
   int zstd_level_;
+  unsigned page_bits_;
   std::vector<PageEntry> entries_;
   std::vector<std::byte> bytes_;
 };
@@ -77,7 +91,9 @@ class LookupPages {
   const std::vector<PageEntry>& entries() const { return entries_; }
   // The entry of a page coordinate, or nullptr if that page is empty.
   const PageEntry* find(std::array<std::uint32_t, 3> page) const;
-  // The decoded cells of one page; verifies that page's checksum only.
+  // The cells of one page (page_size x*y*z ids, x fastest, kEmptyCell where empty), rebuilt from its
+  // occupancy code; verifies that page's checksum only. Throws vxp::Error (bad_input) naming the section
+  // and page when the bytes do not decode or hold other than point_count cells.
   std::vector<std::uint32_t> read_page(const PageEntry& entry) const;
 
  private:
@@ -87,6 +103,7 @@ class LookupPages {
   PageDirectoryHeader header_{};
   std::vector<PageEntry> entries_;  // Morton order of page coordinate
   std::vector<std::uint64_t> keys_;
+  unsigned page_bits_ = 0;  // bits of a cell's Morton code inside a page
 };
 
 }  // namespace vxp

@@ -1,4 +1,4 @@
-// The byte layout of a .vxp package, format 1.0. formats/SPEC.md is the normative text; the constants
+// The byte layout of a .vxp package, format 2.0. formats/SPEC.md is the normative text; the constants
 // and structs here follow it field by field. All integers are little-endian.
 #pragma once
 
@@ -11,7 +11,8 @@
 namespace vxp::pkg {
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'V', 'X', 'P', '\r', '\n', 0x1A, '\n'};
-inline constexpr std::uint16_t kFormatMajor = 1;
+// 2.0 stores lod_points and lookup pages compactly (SPEC.md, "Version history"); 1.x packages are refused.
+inline constexpr std::uint16_t kFormatMajor = 2;
 inline constexpr std::uint16_t kFormatMinor = 0;
 
 inline constexpr std::uint64_t kHeaderSize = 64;
@@ -27,7 +28,7 @@ inline constexpr std::uint64_t kMaxZstdRatio = 32768;
 enum class SectionKind : std::uint32_t {
   metadata = 1,          // JSON, UTF-8: source, bounds, object->voxel transform, stage parameters
   svo_nodes = 2,         // per level: sparse voxel octree nodes
-  lod_points = 3,        // per level: the voxel point cloud (PointRecord array)
+  lod_points = 3,        // per level: the voxel point cloud (lod_points_codec.h)
   page_directory = 4,    // per level: page coordinate -> bytes in lookup_pages, points of the page
   lookup_pages = 5,      // per level: lookup table pages, each compressed on its own
   proxy_mesh = 6,        // the enclosing proxy in normalized object space [-1,1]^3
@@ -68,7 +69,7 @@ struct Header {
   std::array<std::uint8_t, 8> magic;
   std::uint16_t major;
   std::uint16_t minor;
-  std::uint32_t flags;  // 0 in format 1.0
+  std::uint32_t flags;  // 0 in format 2.0
   std::uint64_t toc_offset;
   std::uint64_t toc_count;
   std::uint32_t toc_entry_size;

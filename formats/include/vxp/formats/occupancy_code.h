@@ -1,0 +1,35 @@
+// The occupancy code (SPEC.md, "Occupancy code"): a set of cells given as their Morton codes, stored as the
+// child masks of the octree above them, breadth first. Surface voxels cost about 3 bits a cell this way
+// (one mask byte per 2x2x2 parent, fewer above), against 8 bits a cell for a plain bit mask of a 16^3
+// page and 32 bits for a table of point ids; the masks then compress further with zstd.
+//
+// Both lod_points (the cells of a whole level) and each lookup page (the cells of one Morton run) store
+// their cells this way, so one decoder serves both. The decoder is safe on untrusted input.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vxp {
+
+// Encodes `codes`, strictly increasing Morton codes below 2^bits (bits <= 63), as the occupancy code of a
+// tree of ceil(bits / 3) levels of masks: the top mask covers the highest (bits - 3 (depth - 1)) bits, so
+// for bits = 3k + 1 or 3k + 2 it has 2 or 4 children. Throws vxp::Error (usage) for codes out of order or
+// range. An empty set encodes to no bytes; bits = 0 (a single cell) encodes to no bytes as well.
+std::vector<std::uint8_t> encode_occupancy(std::span<const std::uint64_t> codes, unsigned bits);
+
+// The largest number of bytes a valid code of `cells` (= 2^bits) possible cells can take: no more
+// masks than cells. For bounds checks before anything is allocated.
+inline std::uint64_t max_occupancy_code_bytes(std::uint64_t cells) { return cells; }
+
+// Decodes an occupancy code of `bits`-bit Morton codes into the codes, in increasing order. `expected`
+// is the number of cells the caller's directory records; `where` names the section and item in messages.
+// Throws vxp::Error (bad_input) when the bytes end early or are left over, a mask is zero, a top mask
+// names children that do not exist, or the code holds other than `expected` cells (expected 0 with bits
+// > 0 means no bytes; bits = 0 means exactly one cell and no bytes).
+std::vector<std::uint64_t> decode_occupancy(std::span<const std::uint8_t> bytes, unsigned bits, std::uint64_t expected,
+                                            const std::string& where);
+
+}  // namespace vxp

@@ -1,10 +1,13 @@
 #version 450
-// Deferred shading (paper 3.3, 5.3 step 6): one directional light plus ambient, Lambert or Blinn-Phong, on
+// Deferred shading (paper 3.3, 5.3 step 6): up to four directional lights plus ambient, Lambert or Blinn-Phong, on
 // the G-buffer with the smoothed normals. Output is sRGB-encoded; alpha is 0 where nothing was drawn.
 layout(binding = 0) uniform sampler2D gbuffer_albedo;
 layout(binding = 1) uniform sampler2D gbuffer_position;
 layout(binding = 2) uniform sampler2D gbuffer_normal;  // the smoothed normals
-uniform vec3 light_direction;  // view space, towards the light, unit
+const int MAX_LIGHTS = 4;  // renderer.h kMaxLights
+uniform int light_count;
+uniform vec3 light_direction[MAX_LIGHTS];  // view space, towards the light, unit
+uniform vec3 light_colour[MAX_LIGHTS];     // linear
 uniform float ambient;
 uniform bool blinn_phong;
 uniform float specular;
@@ -26,11 +29,15 @@ void main() {
   }
   vec3 n = normalize(texelFetch(gbuffer_normal, pixel, 0).xyz);
   vec3 view = texelFetch(gbuffer_position, pixel, 0).xyz;
-  float lambert = max(dot(n, light_direction), 0.0);
-  vec3 lit = albedo.rgb * (ambient + (1.0 - ambient) * lambert);
-  if (blinn_phong && lambert > 0.0) {
-    vec3 h = normalize(light_direction + normalize(-view));
-    lit += vec3(specular * pow(max(dot(n, h), 0.0), shininess));
+  vec3 diffuse = vec3(0.0), highlight = vec3(0.0);
+  for (int i = 0; i < light_count; ++i) {
+    float lambert = max(dot(n, light_direction[i]), 0.0);
+    diffuse += light_colour[i] * lambert;
+    if (blinn_phong && lambert > 0.0) {
+      vec3 h = normalize(light_direction[i] + normalize(-view));
+      highlight += light_colour[i] * (specular * pow(max(dot(n, h), 0.0), shininess));
+    }
   }
+  vec3 lit = albedo.rgb * (ambient + (1.0 - ambient) * diffuse) + highlight;
   colour = vec4(linear_to_srgb(lit), 1.0);
 }

@@ -13,13 +13,16 @@ in vec3 v_normalized;
 in vec3 v_view;
 uniform float object_id;
 uniform bool occlusion_test;
+// Two cells of the drawn level: a coarse level's cube may reach that far out of the proxy, which encloses the
+// finest level's voxels.
+uniform float occlusion_margin;
 layout(binding = 1) uniform sampler2D gbuffer_position;  // w: linear depth, 0 where nothing was drawn
 layout(location = 0) out vec4 entry;
 layout(location = 1) out vec4 world;
 void main() {
   if (occlusion_test && gl_FrontFacing) {
     float drawn = texelFetch(gbuffer_position, ivec2(gl_FragCoord.xy), 0).w;
-    if (drawn > 0.0 && -v_view.z > drawn) discard;
+    if (drawn > 0.0 && -v_view.z > drawn + occlusion_margin) discard;
   }
   entry = vec4(v_normalized, gl_FrontFacing ? 1.0 : -1.0);
   world = vec4(v_view, object_id);

@@ -51,6 +51,14 @@ Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_d
   return orbit_camera(around, values[0], values[1], values.size() == 3 ? values[2] : 0, fov_y_degrees);
 }
 
+Sphere enclose(const Sphere& a, const Sphere& b) {
+  const double d = glm::length(b.centre - a.centre);
+  if (d + b.radius <= a.radius) return a;
+  if (d + a.radius <= b.radius) return b;
+  const double radius = (d + a.radius + b.radius) / 2;
+  return {a.centre + (b.centre - a.centre) * ((radius - a.radius) / d), radius};
+}
+
 DepthRange depth_range_for(const Camera& camera, const Sphere& scene) {
   const double distance = glm::length(scene.centre - camera.eye);
   DepthRange range;

@@ -23,6 +23,13 @@ struct Vertex {
 
 }  // namespace
 
+void MeshObject::set_placement(const glm::dmat4& placement) {
+  model_ = placement * glm::translate(glm::dmat4(1), centre_);
+  const glm::dvec3 world_centre(placement * glm::dvec4(centre_, 1));
+  const double radius = glm::length(glm::dvec3(placement * glm::dvec4(corner_, 1)) - world_centre);
+  bounds_ = {world_centre, std::max(radius, 1e-12)};
+}
+
 MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
   if (mesh.corners.size() % 3 != 0 || (!mesh.colours.empty() && mesh.colours.size() != mesh.corners.size()))
     throw Error(ErrorKind::usage, "MeshObject: corners must come in threes, with one colour per corner or none");
@@ -36,9 +43,9 @@ MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
   }
   if (lo.x > hi.x) lo = hi = glm::dvec3(0);
   const glm::dvec3 centre = (lo + hi) / 2.0;
-  model_ = placement * glm::translate(glm::dmat4(1), centre);
-  const glm::dvec3 world_centre(placement * glm::dvec4(centre, 1));
-  bounds_ = {world_centre, std::max(glm::length(glm::dvec3(placement * glm::dvec4(hi, 1)) - world_centre), 1e-12)};
+  centre_ = centre;
+  corner_ = hi;
+  set_placement(placement);
 
   // Weld by exact position and accumulate angle-weighted face normals per welded vertex.
   std::map<std::array<double, 3>, glm::dvec3> normals;

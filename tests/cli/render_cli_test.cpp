@@ -359,3 +359,45 @@ TEST_F(RenderCli, HelpListsTheLookupAndSmoothingOptions) {
   EXPECT_NE(run.out.find("--lookup"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("--smooth-max"), std::string::npos) << run.out;
 }
+
+// A scene file (docs/SCENES.md) of four instances of the package, one moving: two frames along its camera
+// path, the instance counters in the JSON report, and each frame different because the instance moved.
+TEST_F(RenderCli, RendersASceneFileFrameByFrameWithItsInstanceCounters) {
+  const fs::path scene = dir_ / "scene.json";
+  std::ofstream(scene) << R"({"vxp_scene": 1, "packages": {"box": "box.vxp"},
+    "instances": [{"package": "box", "translate": [-1.5, 0, 0]}, {"package": "box", "translate": [1.5, 0, 0]},
+                  {"package": "box", "translate": [0, 1.5, 0], "spin": {"axis": [0, 0, 1], "degrees_per_frame": 30}},
+                  {"package": "box", "translate": [0, 0, 40]}],
+    "lights": [{"direction": [0, 0, 1]}],
+    "camera": {"eye": [0, 0, 8], "target": [0, 0, 0]}})";
+  const fs::path out = dir_ / "scene.png";
+  const CommandResult run = vxp_run("--json render " + quoted(scene) + " -o " + quoted(out) +
+                                    " --size 96x64 --frames 2 --stats");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto report = nlohmann::json::parse(run.out);
+  EXPECT_EQ(report["scene"], scene.string());
+  ASSERT_EQ(report["frames"].size(), 2u);
+  const auto& stats = report["frames"][0]["stats"];
+  EXPECT_EQ(stats["objects_drawn"], 3) << stats.dump();
+  EXPECT_EQ(stats["objects_culled"], 1) << "the one behind the camera";
+  Image first, second;
+  std::string error;
+  ASSERT_TRUE(read_image(report["frames"][0]["image"].get<std::string>(), first, error)) << error;
+  ASSERT_TRUE(read_image(report["frames"][1]["image"].get<std::string>(), second, error)) << error;
+  EXPECT_NE(first.pixels, second.pixels) << "the spinning instance moved between the frames";
+}
+
+TEST_F(RenderCli, ABadSceneFileIsExitTwoNamingTheFileAndTheLocation) {
+  const fs::path scene = dir_ / "bad.json";
+  std::ofstream(scene) << R"({"vxp_scene": 1, "packages": {"box": "box.vxp"}, "instances": [{"package": "bx"}]})";
+  const CommandResult run = vxp_run("render " + quoted(scene) + " -o " + quoted(dir_ / "never.png"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find(scene.string()), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("instances[0].package"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "never.png"));
+  // A missing package is named with the scene file and its entry.
+  std::ofstream(scene) << R"({"vxp_scene": 1, "packages": {"gone": "gone.vxp"}, "instances": [{"package": "gone"}]})";
+  const CommandResult missing = vxp_run("render " + quoted(scene) + " -o " + quoted(dir_ / "never.png"));
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("packages.gone"), std::string::npos) << missing.err;
+}

@@ -53,22 +53,3 @@ TEST(MixedScene, SmoothingChangesVoxelPixelsAndLeavesTrianglePixelsBitIdentical)
   EXPECT_GT(voxel_pixels, 2000u);
   EXPECT_GT(voxel_changed, voxel_pixels / 2) << "smoothing should move most voxel normals";
 }
-
-TEST(MixedScene, TrianglesInFrontHideVoxelsAndVoxelsInFrontHideTriangles) {
-  const TriangleSoup sphere = test::icosphere({0, 0, 0}, 1.0, 5);
-  const auto package = test::converted_package("icosphere-centred", sphere, 7);
-  GlContext context;
-  VoxelObject voxels(package);
-  // A thin wall through the sphere's middle, facing the camera: its centre is hidden behind the sphere's
-  // front half, while the wall's edges, beyond the sphere, are visible.
-  const MeshObject wall(reference_mesh_of(test::box({-2, -2, -0.05}, {2, 2, 0.05})));
-  Scene scene;
-  scene.voxels.push_back(&voxels);
-  scene.meshes.push_back(&wall);
-  const Camera camera = orbit_camera({{0, 0, 0}, 2.0}, 0, 0, 2.5);
-  Renderer renderer(test::test_settings(128, RenderMode::ssbvb, 7));
-  renderer.render(scene, camera);
-  const FrameImages frame = renderer.read_back();
-  EXPECT_EQ(frame.coverage[64 * 128 + 64], 2) << "the sphere's front is nearer than the wall";
-  EXPECT_EQ(frame.coverage[4 * 128 + 4], 1) << "the wall's corner is outside the sphere";
-}

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <functional>
+
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/runtime/voxel_object.h"
@@ -10,7 +12,12 @@ namespace vxp::test {
 
 namespace {
 
-// Packages from an earlier build of the tests may come from other code: key the cache by this binary.
+// Packages from an earlier build of the tests may come from other code: key the cache by this binary's
+// build tree (several trees on one machine must not remove each other's packages) and its build time.
+std::string build_tree() {
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe");
+  return "render-packages-" + std::to_string(std::hash<std::string>{}(exe.parent_path().string())) + "-";
+}
 std::string build_stamp() {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe");
   return std::to_string(std::filesystem::last_write_time(exe).time_since_epoch().count());
@@ -20,12 +27,12 @@ std::string build_stamp() {
 
 std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level) {
   const auto root = std::filesystem::temp_directory_path() / "vxp-tests";
-  const auto dir = root / ("render-packages-" + build_stamp());
+  const auto dir = root / (build_tree() + build_stamp());
   if (!std::filesystem::exists(dir)) {
-    // Packages of earlier builds are stale: remove them once, when this build's folder is made.
+    // Packages of earlier builds of this tree are stale: remove them once, when this build's folder is made.
     std::error_code ignored;
     for (const auto& entry : std::filesystem::directory_iterator(root, ignored))
-      if (entry.path().filename().string().rfind("render-packages-", 0) == 0)
+      if (entry.path().filename().string().rfind(build_tree(), 0) == 0)
         std::filesystem::remove_all(entry, ignored);
   }
   std::filesystem::create_directories(dir);

@@ -1,10 +1,11 @@
-// vxp render: render a package headless (EGL) with the SSBVB renderer or one of its baselines, and write the
-// image (PNG/EXR), optionally the G-buffer (--aux), per-pass statistics (--stats) and the error against the
-// source mesh (--reference with --compare).
+// vxp render: render a package or a scene file (docs/SCENES.md) headless (EGL) with the SSBVB renderer or
+// one of its baselines, and write the image (PNG/EXR), optionally the G-buffer (--aux), per-pass statistics
+// (--stats) and the error against the source mesh (--reference with --compare, packages only).
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -12,6 +13,7 @@
 #include "tools/render/frame_comparison.h"
 #include "tools/render/frame_output.h"
 #include "tools/render/reference_mesh.h"
+#include "tools/render/scene_loader.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_context.h"
 #include "vxp/runtime/mesh_object.h"
@@ -23,7 +25,13 @@ namespace vxp::cli {
 namespace {
 
 struct RenderOptions {
-  std::string package;
+  std::string package;  // or a scene file (.json)
+  bool camera_given = false;
+  bool frames_given = false;
+  float skip_below = 0.0f;
+  std::string occlusion = "on";
+  double gpu_budget_mb = 0;
+  double upload_budget_mb = 64;
   std::string output = "render.png";
   std::string aux;
   std::string size = "1280x720";
@@ -105,23 +113,46 @@ RenderSettings settings_from(const RenderOptions& o) {
     throw Error(ErrorKind::usage, "--background '" + o.background + "': expected R,G,B in [0,1] (sRGB)");
   s.background = glm::vec3(bg);
   s.stats = o.stats;
+  if (!(o.skip_below >= 0)) throw Error(ErrorKind::usage, "--skip-below must be 0 or more pixels");
+  s.skip_below_pixels = o.skip_below;
+  if (o.occlusion != "on" && o.occlusion != "off")
+    throw Error(ErrorKind::usage, "--occlusion '" + o.occlusion + "': expected on or off");
+  s.occlusion_culling = o.occlusion == "on";
+  if (!(o.gpu_budget_mb >= 0) || !(o.upload_budget_mb > 0))
+    throw Error(ErrorKind::usage, "--gpu-budget must be 0 (no streaming) or more, --upload-budget more than 0 (MB)");
+  s.gpu_budget_bytes = static_cast<std::uint64_t>(o.gpu_budget_mb * 1048576.0);
+  s.upload_bytes_per_frame = static_cast<std::uint64_t>(o.upload_budget_mb * 1048576.0);
   return s;
+}
+
+nlohmann::json streaming_json(const StreamingStats& s) {
+  return {{"budget_bytes", s.budget_bytes},   {"resident_bytes", s.resident_bytes}, {"requested", s.requested},
+          {"uploaded", s.uploaded},           {"evicted", s.evicted},               {"bytes_uploaded", s.bytes_uploaded},
+          {"pending", s.pending},             {"instances_standing_in", s.instances_standing_in}};
 }
 
 nlohmann::json stats_json(const FrameStats& stats) {
   nlohmann::json passes = nlohmann::json::object();
   for (const auto& [name, ms] : stats.gpu_ms) passes[name] = ms;
+  nlohmann::json per_level = nlohmann::json::object();
+  for (const auto& [level, count] : stats.objects_per_level) per_level[std::to_string(level)] = count;
   return {{"level", stats.level},
           {"gpu_ms", passes},
           {"gpu_total_ms", stats.gpu_total_ms},
           {"cpu_ms", stats.cpu_ms},
           {"objects_culled", stats.objects_culled},
+          {"objects_skipped", stats.objects_skipped},
+          {"objects_drawn", stats.objects_drawn},
+          {"objects_occluded", stats.objects_occluded},
+          {"objects_per_level", per_level},
+          {"filter_pixels", stats.filter_pixels},
           {"slots_filled", stats.slots_filled},
           {"mean_steps", stats.mean_steps},
           {"max_steps", stats.max_steps},
           {"billboards", stats.billboards},
           {"pages_resident", stats.pages_resident},
-          {"gpu_bytes", stats.gpu_bytes}};
+          {"gpu_bytes", stats.gpu_bytes},
+          {"streaming", stats.streaming ? streaming_json(stats.stream) : nlohmann::json(nullptr)}};
 }
 
 void print_stats(const FrameStats& stats) {
@@ -131,6 +162,19 @@ void print_stats(const FrameStats& stats) {
                static_cast<unsigned long long>(stats.slots_filled), stats.mean_steps, stats.max_steps,
                static_cast<unsigned long long>(stats.billboards),
                static_cast<unsigned long long>(stats.pages_resident));
+  std::fprintf(stderr, "  instances: %d drawn (%d found hidden), %d outside the frustum, %d skipped; filter pixels %llu\n",
+               stats.objects_drawn, stats.objects_occluded, stats.objects_culled, stats.objects_skipped,
+               static_cast<unsigned long long>(stats.filter_pixels));
+  if (stats.streaming) {
+    const StreamingStats& s = stats.stream;
+    std::fprintf(stderr,
+                 "  streaming: %.1f of %.1f MiB resident; levels requested %llu, uploaded %llu (%.2f MiB), evicted "
+                 "%llu, pending %llu; %d instances drawn coarser while their level streams in\n",
+                 s.resident_bytes / 1048576.0, s.budget_bytes / 1048576.0, static_cast<unsigned long long>(s.requested),
+                 static_cast<unsigned long long>(s.uploaded), s.bytes_uploaded / 1048576.0,
+                 static_cast<unsigned long long>(s.evicted), static_cast<unsigned long long>(s.pending),
+                 s.instances_standing_in);
+  }
   std::fprintf(stderr, "  gpu bytes:");
   for (const auto& [name, bytes] : stats.gpu_bytes)
     std::fprintf(stderr, " %s %.2f MiB", name.c_str(), bytes / 1048576.0);
@@ -160,14 +204,33 @@ FrameStats median_of_repeats(Renderer& renderer, const Scene& scene, const Camer
   return result;
 }
 
+// A turntable of `frames` frames: the eye turns about the vertical axis through the target.
+Camera turntable(const Camera& base, int frame, int frames) {
+  if (frames <= 1) return base;
+  Camera camera = base;
+  const glm::dmat4 turn = glm::rotate(glm::dmat4(1), 2 * M_PI * frame / frames, glm::dvec3(0, 1, 0));
+  camera.eye = base.target + glm::dvec3(turn * glm::dvec4(base.eye - base.target, 0));
+  camera.up = glm::dvec3(turn * glm::dvec4(base.up, 0));
+  return camera;
+}
+
 void run_render(const RenderOptions& o, const GlobalOptions& global) {
   RenderSettings settings = settings_from(o);
+  const bool is_scene = is_scene_file(o.package);
   if (o.frames < 1) throw Error(ErrorKind::usage, "--frames must be at least 1");
   if (o.repeat < 1) throw Error(ErrorKind::usage, "--repeat must be at least 1");
+  if (is_scene && (!o.reference.empty() || o.compare || settings.mode == RenderMode::mesh))
+    throw Error(ErrorKind::usage, o.package +
+                                      ": --reference, --compare and --mode mesh are for one package; a scene's "
+                                      "meshes are drawn in every mode");
   if (settings.mode == RenderMode::mesh && o.reference.empty())
     throw Error(ErrorKind::usage, "--mode mesh draws the source triangles: give them with --reference MESHFILE");
   if (o.compare && o.reference.empty()) throw Error(ErrorKind::usage, "--compare needs --reference MESHFILE");
+  if (!(o.fov > 0 && o.fov < 180)) throw Error(ErrorKind::usage, "--fov must be in (0, 180) degrees");
   const glm::dmat4 placement = glm::translate(glm::dmat4(1), parse_vector("--offset", o.offset));
+  // A scene file is read (and its errors reported) before any GL work.
+  std::optional<SceneDescription> description;
+  if (is_scene) description = read_scene_file(o.package);
   // Refuse unwritable outputs before minutes of loading and rendering, and before any file is written.
   check_image_path("-o", o.output, false);
   if (!o.aux.empty()) check_image_path("--aux", o.aux, true);
@@ -177,70 +240,98 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
     std::fprintf(stderr, "vxp render: %s, %s, OpenGL %s (EGL %s platform; sparse textures: %s)\n",
                  context.info().vendor.c_str(), context.info().renderer.c_str(), context.info().version.c_str(),
                  context.info().platform.c_str(), context.info().sparse_texture ? "yes" : "no");
-  VoxelObject object(o.package, placement);
+  std::unique_ptr<LoadedScene> loaded;
+  std::unique_ptr<VoxelObject> object;
   std::unique_ptr<MeshObject> reference;
-  if (!o.reference.empty()) reference = std::make_unique<MeshObject>(load_reference_mesh(o.reference), placement);
+  if (is_scene) {
+    loaded = std::make_unique<LoadedScene>(std::move(*description));
+  } else {
+    object = std::make_unique<VoxelObject>(o.package, placement);
+    if (!o.reference.empty()) reference = std::make_unique<MeshObject>(load_reference_mesh(o.reference), placement);
+  }
+  const SceneDescription* scene_file = loaded ? &loaded->description() : nullptr;
+  if (scene_file) settings.ambient = scene_file->ambient;
+  const int frames = o.frames_given || !scene_file || scene_file->path_frames == 0 ? o.frames : scene_file->path_frames;
+  const Sphere bounds = loaded ? loaded->bounds() : object->source_bounds();
 
-  Scene scene;
-  if (settings.mode == RenderMode::mesh)
-    scene.meshes.push_back(reference.get());
-  else
-    scene.voxels.push_back(&object);
-  Scene reference_scene;
-  if (reference) reference_scene.meshes.push_back(reference.get());
-
-  const Sphere bounds = object.source_bounds();
+  // The camera: --eye/--target or an explicit --camera first, then the scene file's path or camera, then an
+  // orbit around everything; a turntable over --frames unless the scene's path moves it.
+  const bool explicit_camera = !o.eye.empty() || !o.target.empty() || o.camera_given;
+  const bool scene_camera = !explicit_camera && scene_file && scene_file->camera_at(0);
+  const glm::dvec3 offset = is_scene ? glm::dvec3(0) : glm::dvec3(placement[3]);
   Camera base;
   if (!o.eye.empty() || !o.target.empty()) {
-    base.eye = parse_vector("--eye", o.eye.empty() ? "0,0,0" : o.eye) + glm::dvec3(placement[3]);
-    base.target = o.target.empty() ? bounds.centre : parse_vector("--target", o.target) + glm::dvec3(placement[3]);
+    if (o.eye.empty()) throw Error(ErrorKind::usage, "--target needs --eye");
+    base.eye = parse_vector("--eye", o.eye) + offset;
+    base.target = o.target.empty() ? bounds.centre : parse_vector("--target", o.target) + offset;
     base.up = parse_vector("--up", o.up);
     base.fov_y_degrees = o.fov;
-    if (o.eye.empty()) throw Error(ErrorKind::usage, "--target needs --eye");
-  } else {
+  } else if (!scene_camera) {
     base = parse_orbit(o.camera, bounds, o.fov);
   }
-  if (!(o.fov > 0 && o.fov < 180)) throw Error(ErrorKind::usage, "--fov must be in (0, 180) degrees");
+  auto camera_of = [&](int f) {
+    if (scene_camera) return *scene_file->camera_at(f);
+    // A scene that moves by itself is watched from a still camera.
+    return scene_file && scene_file->dynamic() ? base : turntable(base, f, frames);
+  };
 
   Renderer renderer(settings);
-  nlohmann::json report{
-      {"package", o.package}, {"mode", to_string(settings.mode)}, {"frames", nlohmann::json::array()}};
-  for (int f = 0; f < o.frames; ++f) {
-    Camera camera = base;
-    if (o.frames > 1) {
-      // A turntable: the eye turns about the vertical axis through the target.
-      const glm::dmat4 turn = glm::rotate(glm::dmat4(1), 2 * M_PI * f / o.frames, glm::dvec3(0, 1, 0));
-      camera.eye = base.target + glm::dvec3(turn * glm::dvec4(base.eye - base.target, 0));
-      camera.up = glm::dvec3(turn * glm::dvec4(base.up, 0));
+  int complete_at = -1;  // streaming: the first frame drawn wholly at the wanted levels with nothing pending
+  nlohmann::json report{{is_scene ? "scene" : "package", o.package},
+                        {"mode", to_string(settings.mode)},
+                        {"frames", nlohmann::json::array()}};
+  for (int f = 0; f < frames; ++f) {
+    const Camera camera = camera_of(f);
+    Scene scene;
+    if (loaded) {
+      scene = loaded->at_frame(f);
+      if (!scene_file->lights.empty()) renderer.settings().lights = loaded->view_lights(camera);
+    } else if (settings.mode == RenderMode::mesh) {
+      scene.meshes.push_back(reference.get());
+    } else {
+      scene.voxels.push_back(object.get());
     }
     renderer.settings().mode = settings.mode;
     FrameStats stats = renderer.render(scene, camera);
     if (o.repeat > 1) stats = median_of_repeats(renderer, scene, camera, o.repeat - 1);
+    if (stats.streaming && complete_at < 0 && stats.stream.instances_standing_in == 0 && stats.stream.pending == 0)
+      complete_at = f;
     const FrameImages frame = renderer.read_back();
-    const std::filesystem::path image = o.frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
+    const std::filesystem::path image = frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
     write_colour_image(frame, image);
     nlohmann::json entry{{"image", image.string()}};
     if (!o.aux.empty()) {
-      const std::filesystem::path aux = o.frames > 1 ? numbered_path(o.aux, f) : std::filesystem::path(o.aux);
+      const std::filesystem::path aux = frames > 1 ? numbered_path(o.aux, f) : std::filesystem::path(o.aux);
       write_aux_exr(frame, aux);
       entry["aux"] = aux.string();
     }
     if (o.stats) entry["stats"] = stats_json(stats);
     if (o.compare && settings.mode != RenderMode::mesh) {
+      Scene reference_scene;
+      reference_scene.meshes.push_back(reference.get());
       renderer.settings().mode = RenderMode::mesh;
       renderer.render(reference_scene, camera);
       const FrameImages reference_frame = renderer.read_back();
-      const int level = stats.level >= 0 ? stats.level : static_cast<int>(object.levels().back());
-      entry["comparison"] = to_json(compare_frames(frame, reference_frame, object.cell_size_world(level)));
+      const int level = stats.level >= 0 ? stats.level : static_cast<int>(object->levels().back());
+      entry["comparison"] = to_json(compare_frames(frame, reference_frame, object->cell_size_world(level)));
     }
     if (!global.json && !global.quiet) {
-      std::fprintf(stderr, "vxp render: frame %d of %d (%s) -> %s\n", f + 1, o.frames, to_string(settings.mode),
+      std::fprintf(stderr, "vxp render: frame %d of %d (%s) -> %s\n", f + 1, frames, to_string(settings.mode),
                    image.string().c_str());
       if (o.stats) print_stats(stats);
       if (entry.contains("comparison"))
         std::fprintf(stderr, "  versus the mesh: %s\n", entry["comparison"].dump().c_str());
     }
     report["frames"].push_back(entry);
+  }
+  if (settings.gpu_budget_bytes > 0) {
+    report["streaming_complete_at_frame"] = complete_at >= 0 ? nlohmann::json(complete_at) : nlohmann::json(nullptr);
+    if (!global.json && !global.quiet) {
+      if (complete_at >= 0)
+        std::fprintf(stderr, "vxp render: streaming: every instance at its level from frame %d on\n", complete_at + 1);
+      else
+        std::fprintf(stderr, "vxp render: streaming: some instances were still drawn coarser at the last frame\n");
+    }
   }
   if (global.json) std::cout << report.dump(2) << "\n";
 }
@@ -250,7 +341,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
 void add_render_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RenderOptions>();
   CLI::App* sub = app.add_subcommand("render", "Render a package headless (EGL) to PNG/EXR");
-  sub->add_option("package", o->package, "The .vxp package")->required();
+  sub->add_option("package", o->package, "The .vxp package, or a scene file (.json, docs/SCENES.md)")->required();
   sub->add_option("-o,--output", o->output, "Image to write (.png RGBA or .exr); numbered with --frames")
       ->capture_default_str();
   sub->add_option("--aux", o->aux, "Also write depth, normal, albedo and coverage as a float EXR");
@@ -282,12 +373,28 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--offset", o->offset, "Place the object at this world offset X,Y,Z (precision checks)")
       ->capture_default_str();
+  sub->add_option("--skip-below", o->skip_below,
+                  "Skip instances whose bounding sphere is smaller on screen than this many pixels (0: draw all)")
+      ->capture_default_str();
+  sub->add_option("--occlusion", o->occlusion,
+                  "on: instances are drawn nearest first and a proxy pixel behind what is drawn starts no march")
+      ->capture_default_str();
+  sub->add_option("--gpu-budget", o->gpu_budget_mb,
+                  "Stream levels under this GPU memory budget for points and lookup tables, MB (0: no streaming; "
+                  "ssbvb and points modes)")
+      ->capture_default_str();
+  sub->add_option("--upload-budget", o->upload_budget_mb, "With --gpu-budget: MB uploaded per frame at most")
+      ->capture_default_str();
   sub->add_flag("--stats", o->stats, "GPU time per pass, CPU time, SSBVB and march counts, GPU memory");
   sub->add_option("--repeat", o->repeat,
                   "Render each frame N times; --stats reports the median of each time over repeats 2..N (the "
                   "first pays for shader compilation and uploads)")
       ->capture_default_str();
-  sub->callback([o, &global] { run_render(*o, global); });
+  sub->callback([o, sub, &global] {
+    o->camera_given = sub->count("--camera") > 0;
+    o->frames_given = sub->count("--frames") > 0;
+    run_render(*o, global);
+  });
 }
 
 }  // namespace vxp::cli

@@ -25,6 +25,9 @@ struct Sphere {
   double radius = 1;
 };
 
+// The smallest sphere around both.
+Sphere enclose(const Sphere& a, const Sphere& b);
+
 // A camera on a sphere around `around`: yaw about +Y (0 looks along -Z, from +Z), pitch up from the XZ plane,
 // at `distance_radii` bounding radii from the centre, or, when 0, at the distance where the sphere just fits
 // the vertical field of view with a 5% margin. Pitch ±90 looks straight down or up (up becomes -Z / +Z).

@@ -29,6 +29,7 @@ class MeshObject {
   MeshObject& operator=(const MeshObject&) = delete;
 
   const glm::dmat4& model() const { return model_; }  // stored coordinates -> world
+  void set_placement(const glm::dmat4& placement);     // moves it (the triangles stay on the GPU)
   Sphere bounds() const { return bounds_; }           // world
   std::uint64_t triangle_count() const { return triangles_; }
   std::uint64_t gpu_bytes() const { return bytes_; }
@@ -37,6 +38,7 @@ class MeshObject {
  private:
   glm::dmat4 model_;
   Sphere bounds_;
+  glm::dvec3 centre_{0}, corner_{0};  // of the triangles' bounds, mesh coordinates
   std::uint64_t triangles_ = 0;
   std::uint64_t bytes_ = 0;
   unsigned vertex_array_ = 0, buffer_ = 0;

@@ -23,6 +23,9 @@ vxp_add_test(runtime_tests LABEL runtime
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+# The scene file parser, without GL (so it runs under the sanitizers with the tools tests).
+vxp_add_test(scene_file_tests LABEL tools SOURCES render/scene_file_test.cpp LIBS vxp_render_tools)
+
 # vxp render through the command line: labelled `render` with the GL suites, which the sanitizer run leaves out
 # (an ASan-built vxp drives Mesa's llvmpipe, which is not ours to sanitize and reports its own leaks).
 vxp_add_test(render_cli_tests LABEL render SOURCES cli/render_cli_test.cpp LIBS vxp_openimageio)
@@ -37,7 +40,8 @@ vxp_add_test(proxy_tests LABEL tools
 vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
-          render/bench_test.cpp voxelize/analytic_meshes.cpp
+          render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp
+          voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")

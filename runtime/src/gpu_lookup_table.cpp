@@ -26,6 +26,14 @@ void use_nearest(GLuint texture) {
   glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
+// Bricks fill the pool along x, then y, then z, each axis at most the driver's 3D texture size.
+void pool_shape(std::uint64_t slots, const std::uint32_t page[3], GLint max_3d, std::uint32_t bricks[3]) {
+  bricks[0] = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(slots, 1, max_3d / page[0]));
+  bricks[1] = static_cast<std::uint32_t>(std::clamp<std::uint64_t>((slots + bricks[0] - 1) / bricks[0], 1, max_3d / page[1]));
+  const std::uint64_t layer = std::uint64_t(bricks[0]) * bricks[1];
+  bricks[2] = static_cast<std::uint32_t>(std::max<std::uint64_t>(1, (slots + layer - 1) / layer));
+}
+
 GLint gl_integer(GLenum name) {
   GLint value = 0;
   glGetIntegerv(name, &value);
@@ -53,16 +61,50 @@ LookupBackend parse_lookup_backend(const std::string& text) {
   throw Error(ErrorKind::usage, "--lookup '" + text + "': expected auto, sparse or paged");
 }
 
-GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level, LookupBackend backend)
-    : backend_(backend), level_(level) {
+DecodedLookup decode_lookup(const PackageReader& reader, std::uint32_t level) {
+  const LookupPages pages(reader, level);
+  DecodedLookup decoded;
+  decoded.level = level;
+  decoded.path = reader.path().string();
+  decoded.header = pages.header();
+  decoded.entries = pages.entries();
+  const std::size_t cells_per_page =
+      std::size_t(decoded.header.page_size[0]) * decoded.header.page_size[1] * decoded.header.page_size[2];
+  decoded.cells.reserve(decoded.entries.size() * cells_per_page);
+  for (const PageEntry& entry : decoded.entries) {
+    const auto cells = pages.read_page(entry);
+    decoded.cells.insert(decoded.cells.end(), cells.begin(), cells.end());
+  }
+  return decoded;
+}
+
+std::uint64_t GpuLookupTable::planned_gpu_bytes(const DecodedLookup& decoded) {
+  const auto& h = decoded.header;
+  std::uint64_t table = 4, cells_per_page = 1, blocks = 1;
+  std::uint32_t page[3];
+  for (int a = 0; a < 3; ++a) {
+    page[a] = std::max<std::uint32_t>(h.page_size[a], 1);
+    table *= std::max<std::uint32_t>(1, (h.grid_cells + page[a] - 1) / page[a]);
+    cells_per_page *= page[a];
+    blocks *= page[a] >> std::min<std::uint32_t>(std::countr_zero(kBlockEdge), std::countr_zero(page[a]));
+  }
+  const std::uint64_t slots = decoded.entries.size();
+  const std::uint64_t occupancy = std::max<std::uint64_t>(slots, 1) * ((blocks + 31) / 32 + (cells_per_page + 31) / 32) * 4;
+  std::uint32_t bricks[3];
+  pool_shape(slots, page, gl_integer(GL_MAX_3D_TEXTURE_SIZE), bricks);
+  return table + occupancy + std::uint64_t(bricks[0]) * bricks[1] * bricks[2] * cells_per_page * 4;
+}
+
+GpuLookupTable::GpuLookupTable(const DecodedLookup& decoded, LookupBackend backend)
+    : backend_(backend), level_(decoded.level) {
+  const std::uint32_t level = decoded.level;
   const bool has_sparse = epoxy_has_gl_extension("GL_ARB_sparse_texture");
   if (backend_ == LookupBackend::automatic) backend_ = has_sparse ? LookupBackend::sparse : LookupBackend::paged;
   if (backend_ == LookupBackend::sparse && !has_sparse)
     throw Error(ErrorKind::environment,
                 "--lookup sparse: this OpenGL driver has no GL_ARB_sparse_texture (use --lookup paged or auto)");
 
-  const LookupPages pages(reader, level);
-  const auto& header = pages.header();
+  const auto& header = decoded.header;
   grid_cells_ = header.grid_cells;
   for (int a = 0; a < 3; ++a) {
     page_[a] = header.page_size[a];
@@ -75,12 +117,12 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
   block_words_ = (blocks + 31) / 32;
   const std::uint32_t cells_per_page = page_[0] * page_[1] * page_[2];
   words_per_page_ = block_words_ + (cells_per_page + 31) / 32;
-  const auto& entries = pages.entries();
+  const auto& entries = decoded.entries;
   const std::uint64_t slots = entries.size();
   const GLint max_3d = gl_integer(GL_MAX_3D_TEXTURE_SIZE);
   for (int a = 0; a < 3; ++a)
     if (pages_per_axis_[a] > static_cast<std::uint32_t>(max_3d))
-      throw Error(ErrorKind::environment, reader.path().string() + ": level " + std::to_string(level) + " has " +
+      throw Error(ErrorKind::environment, decoded.path + ": level " + std::to_string(level) + " has " +
                                               std::to_string(pages_per_axis_[a]) +
                                               " pages along an axis, more than this driver's 3D texture size " +
                                               std::to_string(max_3d) + " (bake the lookup with larger pages)");
@@ -102,14 +144,9 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
 
   const std::uint32_t empty = kEmptyCell;
   if (backend_ == LookupBackend::paged) {
-    // Bricks fill the pool along x, then y, then z, each axis at most the driver's 3D texture size.
-    pool_bricks_[0] = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(slots, 1, max_3d / page_[0]));
-    pool_bricks_[1] = static_cast<std::uint32_t>(
-        std::clamp<std::uint64_t>((slots + pool_bricks_[0] - 1) / pool_bricks_[0], 1, max_3d / page_[1]));
-    const std::uint64_t layer = std::uint64_t(pool_bricks_[0]) * pool_bricks_[1];
-    pool_bricks_[2] = static_cast<std::uint32_t>(std::max<std::uint64_t>(1, (slots + layer - 1) / layer));
+    pool_shape(slots, page_, max_3d, pool_bricks_);
     if (pool_bricks_[2] * page_[2] > static_cast<std::uint32_t>(max_3d))
-      throw Error(ErrorKind::environment, reader.path().string() + ": level " + std::to_string(level) + " has " +
+      throw Error(ErrorKind::environment, decoded.path + ": level " + std::to_string(level) + " has " +
                                               std::to_string(slots) + " pages, more than a " + std::to_string(max_3d) +
                                               "^3 brick pool holds");
     glCreateTextures(GL_TEXTURE_3D, 1, &cells_);
@@ -186,7 +223,7 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
   const std::uint32_t bx = page_[0] >> block_shift_[0], by = page_[1] >> block_shift_[1];
   for (std::size_t s = 0; s < entries.size(); ++s) {
     const auto& entry = entries[s];
-    const auto cells = pages.read_page(entry);
+    const std::uint32_t* cells = decoded.cells.data() + s * std::size_t(cells_per_page);
     for (std::uint32_t z = 0; z < page_[2]; ++z)
       for (std::uint32_t y = 0; y < page_[1]; ++y)
         for (std::uint32_t x = 0; x < page_[0]; ++x)
@@ -205,7 +242,7 @@ GpuLookupTable::GpuLookupTable(const PackageReader& reader, std::uint32_t level,
       for (int a = 0; a < 3; ++a) at[a] = entry.page[a] * page_[a];
     }
     glTextureSubImage3D(cells_, 0, at[0], at[1], at[2], page_[0], page_[1], page_[2], GL_RED_INTEGER, GL_UNSIGNED_INT,
-                        cells.data());
+                        cells);
   }
   check_gl("glTextureSubImage3D(lookup pages)");
   pages_resident_ = slots;

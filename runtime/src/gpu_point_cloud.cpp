@@ -10,23 +10,29 @@
 
 namespace vxp {
 
-GpuPointCloud::GpuPointCloud(const PackageReader& reader, std::uint32_t level) : level_(level) {
+DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level) {
   const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
   if (!section)
     throw_bad_input(reader.path(), "lod_points[" + std::to_string(level) + "]", "the package has no such level");
-  const auto raw = reader.read(*section);
-  const auto records = point_records(raw, section->item_count, reader.where(*section));
-  count_ = records.size();
+  DecodedPoints points;
+  points.level = level;
+  points.where = reader.where(*section);
+  points.records = reader.read(*section);
+  points.count = point_records(points.records, section->item_count, points.where).size();
   // glDispatchCompute counts groups in 32 bits and lookup ids are 32-bit; one level fits either way.
-  if (count_ > 0xFFFFFFFEull)
+  if (points.count > 0xFFFFFFFEull)
     throw_bad_input(reader.path(), section->label(), "more than 2^32 - 2 points in one level");
+  return points;
+}
 
+GpuPointCloud::GpuPointCloud(const DecodedPoints& points) : count_(points.count), level_(points.level) {
   GLint max_texels = 0;
   glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
   if (count_ * 5 > static_cast<std::uint64_t>(max_texels))
-    throw Error(ErrorKind::environment, reader.where(*section) + ": " + std::to_string(count_) +
+    throw Error(ErrorKind::environment, points.where + ": " + std::to_string(count_) +
                                             " points are more than this driver's buffer textures hold (" +
                                             std::to_string(max_texels / 5) + "); draw a coarser level (--lod)");
+  const auto& raw = points.records;
   bytes_ = std::max<std::uint64_t>(raw.size(), 20);
   glCreateBuffers(1, &records_);
   glNamedBufferStorage(records_, static_cast<GLsizeiptr>(bytes_), raw.empty() ? nullptr : raw.data(), 0);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/trigonometric.hpp>
@@ -228,6 +229,8 @@ Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
   if (settings.width < 1 || settings.height < 1 || settings.width > 16384 || settings.height > 16384)
     throw Error(ErrorKind::usage, "--size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                                       ": width and height must be 1..16384");
+  if (settings.gpu_budget_bytes > 0 && settings.mode == RenderMode::raytrace)
+    throw Error(ErrorKind::usage, "--gpu-budget streams the ssbvb and points modes (raytrace reads the octree)");
   targets_ = std::make_unique<Targets>(settings.width, settings.height);
   programs_ = std::make_unique<Programs>();
 }
@@ -331,6 +334,8 @@ std::vector<Renderer::InstancePass> Renderer::plan_instances(const Scene& scene,
     pass.back_faces = to_grid - 1.25 * grid.radius <= depth.near_plane;
     pass.mirrored = glm::determinant(glm::dmat3(instance.model())) < 0;
     pass.level = choose_level(instance, camera);
+    if (streamer_ && settings_.gpu_budget_bytes > 0)
+      pass.level = streamer_->level_for(*instance.object, pass.level, pass.distance);
     pass.rect = screen_rect(pass.m, t.width, t.height);
     passes.push_back(pass);
   }
@@ -349,27 +354,11 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   const double aspect = double(t.width) / t.height;
 
   // One depth range for the whole scene, so voxels and triangles share one depth buffer.
-  Sphere bounds{};
-  bool first = true;
-  auto include = [&](const Sphere& s) {
-    if (first) {
-      bounds = s;
-      first = false;
-      return;
-    }
-    const double d = glm::length(s.centre - bounds.centre);
-    if (d + s.radius <= bounds.radius) return;
-    if (d + bounds.radius <= s.radius) {
-      bounds = s;
-      return;
-    }
-    const double radius = (d + bounds.radius + s.radius) / 2;
-    bounds.centre += (s.centre - bounds.centre) * ((radius - bounds.radius) / d);
-    bounds.radius = radius;
-  };
+  std::optional<Sphere> bounds;
+  auto include = [&](const Sphere& s) { bounds = bounds ? enclose(*bounds, s) : s; };
   for (const VoxelInstance& v : scene.voxels) include(v.grid_bounds());
   for (const MeshObject* m : scene.meshes) include(m->bounds());
-  const DepthRange depth = depth_range_for(camera, bounds);
+  const DepthRange depth = depth_range_for(camera, bounds.value_or(Sphere{}));
 
   if (settings_.stats) {
     const std::uint32_t zero = 0;
@@ -411,9 +400,20 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   }
 
   // Voxel instances nearest first, so that each one's proxy pre-pass is tested against what lies in front.
+  const bool streaming = settings_.gpu_budget_bytes > 0 && settings_.mode != RenderMode::mesh;
+  if (streaming && !streamer_)
+    streamer_ = std::make_unique<LevelStreamer>(settings_.gpu_budget_bytes, settings_.upload_bytes_per_frame,
+                                                settings_.mode == RenderMode::ssbvb, settings_.lookup,
+                                                settings_.wait_for_decodes);
+  if (streaming) streamer_->begin_frame();
   std::vector<InstancePass> passes;
   if (settings_.mode != RenderMode::mesh) passes = plan_instances(scene, camera, depth, stats);
   for (InstancePass& pass : passes) draw_voxel_instance(pass, stats);
+  // Uploads for the next frames go after this frame's draws (GL keeps what they use alive until they ran).
+  if (streaming) {
+    streamer_->end_frame(stats.stream);
+    stats.streaming = true;
+  }
 
   // Smoothing: the smoothed target starts as a copy of the normals, then the stencil limits the Gaussian
   // to voxel pixels, so triangle pixels keep their normals bit for bit (paper 5.3).
@@ -450,7 +450,13 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   {
     const ShaderProgram& p = programs_->shade;
     p.use();
-    set_uniform(p, "light_direction", glm::normalize(settings_.light_direction));
+    const int lights = static_cast<int>(std::min<std::size_t>(settings_.lights.size(), kMaxLights));
+    glUniform1i(p.uniform("light_count"), lights);
+    for (int i = 0; i < lights; ++i) {
+      const std::string at = "[" + std::to_string(i) + "]";
+      set_uniform(p, ("light_direction" + at).c_str(), glm::normalize(settings_.lights[i].direction));
+      set_uniform(p, ("light_colour" + at).c_str(), settings_.lights[i].colour);
+    }
     set_uniform(p, "ambient", settings_.ambient);
     glUniform1i(p.uniform("blinn_phong"), settings_.blinn_phong);
     set_uniform(p, "specular", 0.25f);
@@ -546,6 +552,7 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
     set_object_uniforms(pre, m, t.width, t.height);
     set_uniform(pre, "object_id", static_cast<float>(pass.instance->id));
     glUniform1i(pre.uniform("occlusion_test"), settings_.occlusion_culling);
+    set_uniform(pre, "occlusion_margin", static_cast<float>(2 * pass.instance->cell_size_world(level)));
     glBindTextureUnit(1, t.position);
     glFrontFace(pass.mirrored ? GL_CW : GL_CCW);
     if (!pass.back_faces) {

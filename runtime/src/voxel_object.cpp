@@ -109,6 +109,21 @@ const GpuSvo& VoxelObject::svo(std::uint32_t level) {
   return *slot;
 }
 
+void VoxelObject::drop_points() { points_.clear(); }
+
+void VoxelObject::install_points(std::uint32_t level, std::unique_ptr<GpuPointCloud> points) {
+  points_[level] = std::move(points);
+}
+
+void VoxelObject::install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table) {
+  lookups_[{level, backend}] = std::move(table);
+}
+
+void VoxelObject::evict_level(std::uint32_t level) {
+  points_.erase(level);
+  for (auto it = lookups_.begin(); it != lookups_.end();) it = it->first.first == level ? lookups_.erase(it) : std::next(it);
+}
+
 std::map<std::string, std::uint64_t> VoxelObject::gpu_bytes() const {
   std::map<std::string, std::uint64_t> bytes{{"points", 0}, {"lookup", 0}, {"svo", 0}, {"proxy", 0}};
   for (const auto& [level, cloud] : points_) bytes["points"] += cloud->gpu_bytes();

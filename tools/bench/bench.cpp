@@ -4,11 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <fstream>
 #include <map>
-#include <thread>
 
+#include "tools/bench/bench_common.h"
 #include "tools/common/progress.h"
 #include "tools/render/frame_comparison.h"
 #include "tools/render/reference_mesh.h"
@@ -25,34 +24,7 @@ struct View {
   Camera camera;
 };
 
-nlohmann::json spread(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  const double median = n == 0 ? 0 : n % 2 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
-  return {{"median", median}, {"min", n ? values.front() : 0.0}, {"max", n ? values.back() : 0.0}};
-}
-
 double median_of(std::vector<double> values) { return spread(std::move(values))["median"].get<double>(); }
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-std::string gl_string(GLenum name) {
-  const auto* text = reinterpret_cast<const char*>(glGetString(name));
-  return text ? text : "";
-}
-
-std::string today() {
-  const std::time_t now = std::time(nullptr);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%d", std::gmtime(&now));
-  return text;
-}
 
 // PSNR of identical images is infinite; JSON has no infinity, so it is reported as 100 dB.
 double finite_psnr(double psnr) { return std::isfinite(psnr) ? std::min(psnr, 100.0) : 100.0; }
@@ -234,12 +206,7 @@ nlohmann::json run_bench(const BenchOptions& options, Progress* progress) {
   std::vector<std::string> view_names;
   for (const View& v : views) view_names.push_back(v.name);
   return {{"date", today()},
-          {"machine",
-           {{"cpu", cpu_model()},
-            {"hardware_threads", std::thread::hardware_concurrency()},
-            {"gl_vendor", gl_string(GL_VENDOR)},
-            {"gl_renderer", gl_string(GL_RENDERER)},
-            {"gl_version", gl_string(GL_VERSION)}}},
+          {"machine", machine_json()},
           {"package", options.package.string()},
           {"reference", options.reference.string()},
           {"options",

@@ -10,6 +10,8 @@
 
 #include "command.h"
 #include "tools/bench/bench.h"
+#include "tools/bench/scene_bench.h"
+#include "tools/render/scene_file.h"
 #include "tools/common/progress.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/metadata.h"
@@ -119,6 +121,66 @@ void print_table(const nlohmann::json& bench) {
   }
 }
 
+void print_scene_table(const nlohmann::json& bench) {
+  std::printf("%s, %s (%s): %s, %llu instances, %s\n", bench["machine"]["gl_renderer"].get<std::string>().c_str(),
+              bench["machine"]["cpu"].get<std::string>().c_str(), bench["date"].get<std::string>().c_str(),
+              bench["scene"].get<std::string>().c_str(), bench["instances"].get<unsigned long long>(),
+              bench["size"].get<std::string>().c_str());
+  std::printf("%-9s %-7s %9s %9s %9s %7s %8s %8s\n", "mode", "what", "cpu ms", "gpu ms", "pixels", "drawn", "occluded",
+              "culled");
+  for (const auto& [mode, m] : bench["modes"].items()) {
+    for (const char* what : {"scene", "single"}) {
+      if (!m.contains(what)) continue;
+      const auto& r = m[what];
+      std::printf("%-9s %-7s %9.2f %9.2f %9llu %7d %8d %8d\n", mode.c_str(), what, r["cpu_ms"]["median"].get<double>(),
+                  r["gpu_ms"]["median"].get<double>(), r["covered_pixels"].get<unsigned long long>(),
+                  r["instances_drawn"].get<int>(), r["instances_occluded"].get<int>(), r["instances_culled"].get<int>());
+    }
+    if (m.contains("scene_over_single_cpu_ms"))
+      std::printf("%-9s scene / single: cpu %.2f, gpu %.2f\n", mode.c_str(), m["scene_over_single_cpu_ms"].get<double>(),
+                  m["scene_over_single_gpu_ms"].get<double>());
+  }
+  if (bench.contains("streaming")) {
+    const auto& s = bench["streaming"];
+    std::printf("streaming under %.1f MiB: peak %.1f MiB resident, complete at frame %s of %d\n",
+                s["budget_bytes"].get<double>() / 1048576.0, s["peak_resident_bytes"].get<double>() / 1048576.0,
+                s["complete_at_frame"].is_null() ? "never" : std::to_string(s["complete_at_frame"].get<int>() + 1).c_str(),
+                s["frames"].get<int>());
+  }
+}
+
+// vxp bench SCENE.json (tools/bench/scene_bench.h).
+nlohmann::json run_scene(const std::string& scene, const std::string& modes, const std::string& sizes, int warmup,
+                         int repeats, bool single, double gpu_budget_mb, double upload_budget_mb, int path_frames,
+                         const std::string& lookup, const GlobalOptions& global) {
+  SceneBenchOptions options;
+  options.scene = scene;
+  options.modes.clear();
+  for (const std::string& m : split(modes)) {
+    const RenderMode mode = parse_render_mode(m);
+    if (mode == RenderMode::mesh) throw Error(ErrorKind::usage, "--modes: a scene bench times ssbvb, points, raytrace");
+    options.modes.push_back(mode);
+  }
+  const auto size = parse_sizes(sizes);
+  if (size.size() != 1) throw Error(ErrorKind::usage, "--sizes: a scene bench takes one size");
+  options.width = size.front().first;
+  options.height = size.front().second;
+  if (warmup < 0 || repeats < 1) throw Error(ErrorKind::usage, "--warmup must be 0 or more and --repeats 1 or more");
+  options.warmup = warmup;
+  options.repeats = repeats;
+  options.single = single;
+  if (!(gpu_budget_mb >= 0) || !(upload_budget_mb > 0) || path_frames < 0)
+    throw Error(ErrorKind::usage, "--gpu-budget must be 0 or more, --upload-budget more than 0, --path-frames 0 or more");
+  options.gpu_budget_bytes = static_cast<std::uint64_t>(gpu_budget_mb * 1048576.0);
+  options.upload_bytes_per_frame = static_cast<std::uint64_t>(upload_budget_mb * 1048576.0);
+  options.path_frames = path_frames;
+  options.lookup = parse_lookup_backend(lookup);
+  read_scene_file(scene);  // its errors before any GL work
+  GlContext context;
+  Progress progress("bench", options.modes.size() * (single ? 2 : 1), global.show_progress());
+  return run_scene_bench(options, &progress);
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, const GlobalOptions& global) {
@@ -126,12 +188,15 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
     std::string package, reference, modes = "ssbvb,points,raytrace", levels, sizes = "1280x720", lookup = "auto";
     std::string csv, plot, output;
     int views = 4, warmup = 1, repeats = 5;
-    bool no_close_up = false, quick = false, stages = false;
+    bool no_close_up = false, quick = false, stages = false, no_single = false;
+    double gpu_budget = 0, upload_budget = 64;
+    int path_frames = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("bench", "Measure run time against error (modes x levels x sizes x views)");
-  sub->add_option("package", o->package, "The .vxp package")->required();
-  sub->add_option("--reference", o->reference, "The source mesh (the error reference)")->required();
+  sub->add_option("package", o->package, "The .vxp package, or a scene file (.json: its cost against one instance)")
+      ->required();
+  sub->add_option("--reference", o->reference, "The source mesh (the error reference; packages only, required)");
   sub->add_option("--modes", o->modes, "Comma-separated: ssbvb, points, raytrace")->capture_default_str();
   sub->add_option("--levels", o->levels, "Levels: 7-11, 9, 7,9,11 or all (default: 7 up to the finest)");
   sub->add_option("--sizes", o->sizes, "Resolutions WxH[,WxH...]")->capture_default_str();
@@ -145,7 +210,28 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--csv", o->csv, "Write runs.csv and summary.csv into this folder");
   sub->add_option("--plot", o->plot, "Write PNG plots into this folder (scripts/plot-bench, python3-matplotlib)");
   sub->add_option("-o,--output", o->output, "Also write the JSON document to this file");
-  sub->callback([o, &global] {
+  sub->add_flag("--no-single", o->no_single, "Scenes: leave out the single instance at the scene's screen area");
+  sub->add_option("--gpu-budget", o->gpu_budget, "Scenes: also stream along the camera path under this budget, MB");
+  sub->add_option("--upload-budget", o->upload_budget, "Scenes: MB uploaded per frame while streaming")
+      ->capture_default_str();
+  sub->add_option("--path-frames", o->path_frames, "Scenes: frames of the streaming run (0: the camera path's)");
+  sub->callback([o, sub, &global] {
+    if (is_scene_file(o->package)) {
+      const std::string modes = sub->count("--modes") ? o->modes : "ssbvb,points";
+      const nlohmann::json bench = run_scene(o->package, modes, o->sizes, o->warmup, o->repeats, !o->no_single,
+                                             o->gpu_budget, o->upload_budget, o->path_frames, o->lookup, global);
+      if (!o->output.empty()) {
+        std::ofstream out(o->output);
+        out << bench.dump(2) << "\n";
+        if (!out) throw Error(ErrorKind::environment, o->output + ": cannot write");
+      }
+      if (global.json)
+        std::cout << bench.dump(2) << "\n";
+      else
+        print_scene_table(bench);
+      return;
+    }
+    if (o->reference.empty()) throw Error(ErrorKind::usage, "bench " + o->package + ": --reference MESH is required");
     BenchOptions options;
     if (o->quick) {
       options = BenchOptions::quick(o->package, o->reference);

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "vxp/formats/lookup_pages.h"
+
 namespace vxp {
 
 class PackageReader;
@@ -24,13 +26,30 @@ const char* to_string(LookupBackend backend);
 // "auto", "sparse" or "paged"; throws vxp::Error (usage) otherwise.
 LookupBackend parse_lookup_backend(const std::string& text);
 
+// The page directory and every stored page of a level, read and decoded (each page's checksum verified):
+// CPU work only, so a streaming runtime does it off the render thread. Throws vxp::Error (bad_input) for a
+// missing or damaged section.
+struct DecodedLookup {
+  std::uint32_t level = 0;
+  std::string path;  // the package, for messages
+  PageDirectoryHeader header{};
+  std::vector<PageEntry> entries;
+  std::vector<std::uint32_t> cells;  // the pages' cells in entry order, page_size x*y*z each, x fastest
+};
+DecodedLookup decode_lookup(const PackageReader& reader, std::uint32_t level);
+
 class GpuLookupTable {
  public:
-  // Reads the page directory and every stored page of `level` (each page's checksum verified) and uploads
-  // them; `automatic` picks sparse where the context has GL_ARB_sparse_texture. Needs a current GL 4.5
-  // context. Throws vxp::Error: bad_input for a missing or damaged section, environment when the driver
-  // cannot hold the table (sparse asked for without the extension, a texture larger than the driver allows).
-  GpuLookupTable(const PackageReader& reader, std::uint32_t level, LookupBackend backend);
+  // Uploads a decoded level; `automatic` picks sparse where the context has GL_ARB_sparse_texture. Needs a
+  // current GL 4.5 context. Throws vxp::Error (environment) when the driver cannot hold the table (sparse
+  // asked for without the extension, a texture larger than the driver allows).
+  GpuLookupTable(const DecodedLookup& decoded, LookupBackend backend);
+  // decode_lookup, then upload.
+  GpuLookupTable(const PackageReader& reader, std::uint32_t level, LookupBackend backend)
+      : GpuLookupTable(decode_lookup(reader, level), backend) {}
+  // The bytes the paged back end will allocate for `decoded` (a streaming budget plans with it; the sparse
+  // back end commits at most as many bytes of pages, plus the driver's page rounding). Needs a context.
+  static std::uint64_t planned_gpu_bytes(const DecodedLookup& decoded);
   ~GpuLookupTable();
   GpuLookupTable(const GpuLookupTable&) = delete;
   GpuLookupTable& operator=(const GpuLookupTable&) = delete;

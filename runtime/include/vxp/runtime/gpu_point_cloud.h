@@ -4,7 +4,9 @@
 // same GLSL decoder, into float attributes for tests and tools.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -21,12 +23,23 @@ struct GpuDecodedPoint {
   glm::vec4 srgba;     // base colour, sRGB-encoded, in [0,1]
 };
 
+// lod_points[level] read, checksum verified and decompressed: CPU work only, so a streaming runtime does it
+// off the render thread. Throws vxp::Error (bad_input) for a missing or damaged section.
+struct DecodedPoints {
+  std::uint32_t level = 0;
+  std::uint64_t count = 0;
+  std::vector<std::byte> records;  // as stored, 20 bytes a point
+  std::string where;               // the section, for messages
+};
+DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level);
+
 class GpuPointCloud {
  public:
-  // Reads only lod_points[level] of the package (checksum verified) and uploads it; needs a current
-  // GL 4.5 context. Throws vxp::Error: bad_input for a missing or damaged section, environment for GL
-  // (more points than the driver's largest buffer texture holds: GL_MAX_TEXTURE_BUFFER_SIZE / 5).
-  GpuPointCloud(const PackageReader& reader, std::uint32_t level);
+  // Uploads decoded points; needs a current GL 4.5 context. Throws vxp::Error (environment) for more points
+  // than the driver's largest buffer texture holds (GL_MAX_TEXTURE_BUFFER_SIZE / 5).
+  explicit GpuPointCloud(const DecodedPoints& points);
+  // decode_points, then upload.
+  GpuPointCloud(const PackageReader& reader, std::uint32_t level) : GpuPointCloud(decode_points(reader, level)) {}
   ~GpuPointCloud();
   GpuPointCloud(const GpuPointCloud&) = delete;
   GpuPointCloud& operator=(const GpuPointCloud&) = delete;

@@ -20,6 +20,7 @@
 
 #include "vxp/runtime/camera.h"
 #include "vxp/runtime/gpu_lookup_table.h"
+#include "vxp/runtime/level_streamer.h"
 
 namespace vxp {
 
@@ -31,6 +32,13 @@ enum class RenderMode { ssbvb, points, raytrace, mesh };
 const char* to_string(RenderMode mode);
 // Throws vxp::Error (usage) for anything but ssbvb, points, raytrace, mesh.
 RenderMode parse_render_mode(const std::string& text);
+
+// Towards the light, view space (normalized on use); colour linear.
+struct DirectionalLight {
+  glm::vec3 direction;
+  glm::vec3 colour;
+};
+constexpr std::size_t kMaxLights = 4;  // deferred_shading.frag's arrays
 
 struct RenderSettings {
   int width = 1280;
@@ -49,7 +57,7 @@ struct RenderSettings {
   // never dropped as back-facing: each holds a voxel the filter found visible.
   float backface_cos = -0.3f;
   bool blinn_phong = true;                       // false: Lambert only
-  glm::vec3 light_direction{-0.4f, 0.6f, 0.7f};  // towards the light, view space (normalized on use)
+  std::vector<DirectionalLight> lights{{{-0.4f, 0.6f, 0.7f}, {1.0f, 1.0f, 1.0f}}};  // at most kMaxLights
   float ambient = 0.2f;
   glm::vec3 background{0.0f, 0.0f, 0.0f};  // sRGB in [0,1]; PNG alpha is 0 there
   // Instances whose bounding sphere projects to a smaller diameter (pixels) are skipped; 0 draws all.
@@ -57,6 +65,11 @@ struct RenderSettings {
   // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
   // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
   bool occlusion_culling = true;
+  // Streaming (level_streamer.h; ssbvb and points modes): a GPU memory budget for points and lookup tables,
+  // and the bytes uploaded per frame. 0: every level a frame needs is uploaded when first needed and kept.
+  std::uint64_t gpu_budget_bytes = 0;
+  std::uint64_t upload_bytes_per_frame = 64ull << 20;
+  bool wait_for_decodes = false;  // see LevelStreamer: frame counts to convergence independent of timing
   bool stats = false;                      // GPU timer queries and counters (costs a little; off for timing runs)
 };
 
@@ -103,6 +116,8 @@ struct FrameStats {
   std::uint64_t billboards = 0;  // quads the geometry shader emitted
   std::uint64_t pages_resident = 0;
   std::map<std::string, std::uint64_t> gpu_bytes;  // by resource, including the renderer's own targets
+  bool streaming = false;                          // settings.gpu_budget_bytes > 0: `stream` is filled
+  StreamingStats stream;
 };
 
 // The frame read back, row 0 at the top (image order).
@@ -159,7 +174,8 @@ class Renderer {
   };
   std::vector<PassTimer> timers_;  // this frame's passes
   std::vector<unsigned> free_timers_;
-  std::vector<unsigned> free_queries_;  // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
+  std::vector<unsigned> free_queries_;
+  std::unique_ptr<LevelStreamer> streamer_;  // settings.gpu_budget_bytes > 0  // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
 };
 
 }  // namespace vxp

@@ -70,6 +70,17 @@ class VoxelObject {
   const GpuLookupTable& lookup(std::uint32_t level, LookupBackend backend);
   const GpuSvo& svo(std::uint32_t level);
 
+  // Frees the GPU points of every level: the next frame reads and uploads them again (a streamed object).
+  void drop_points();
+
+  // For a streaming runtime (LevelStreamer): whether a level's points (and lookup table) are on the GPU,
+  // handing it data decoded elsewhere, and freeing a level's points and lookup tables.
+  bool has_points(std::uint32_t level) const { return points_.count(level) != 0; }
+  bool has_lookup(std::uint32_t level, LookupBackend backend) const { return lookups_.count({level, backend}) != 0; }
+  void install_points(std::uint32_t level, std::unique_ptr<GpuPointCloud> points);
+  void install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table);
+  void evict_level(std::uint32_t level);
+
   // Bytes of GPU memory held now, by resource ("points", "lookup", "svo", "proxy").
   std::map<std::string, std::uint64_t> gpu_bytes() const;
 

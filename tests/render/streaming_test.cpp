@@ -1,0 +1,153 @@
+// Streaming under a GPU memory budget (issue 7): with a budget smaller than every level of the scene the
+// frames converge to the unlimited-budget frame, the budget is never exceeded, and a frame drawn while levels
+// are missing shows coarser voxels, never holes.
+#include <gtest/gtest.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "render_support.h"
+#include "tests/voxelize/analytic_meshes.h"
+#include "vxp/formats/error.h"
+#include "vxp/runtime/gl_context.h"
+#include "vxp/runtime/gpu_lookup_table.h"
+#include "vxp/runtime/gpu_point_cloud.h"
+#include "vxp/runtime/voxel_object.h"
+
+using namespace vxp;
+
+namespace {
+
+struct Fixture {
+  std::filesystem::path package =
+      test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 8);
+  Camera camera;
+  Fixture() {
+    camera.eye = {1.0, 1.2, 4.5};
+    camera.target = {0, 0, -8};
+  }
+  // Five instances going away from the camera: each wants a different level.
+  Scene scene(VoxelObject& object) const {
+    Scene s;
+    for (int i = 0; i < 5; ++i) {
+      VoxelInstance v(&object);
+      v.transform = glm::translate(glm::dmat4(1), {i * 0.8 - 1.6, 0, -6.0 * i * i});
+      v.id = i;
+      s.voxels.push_back(v);
+    }
+    return s;
+  }
+};
+
+// Pixels the reference covers that `frame` leaves empty.
+std::size_t holes(const FrameImages& frame, const FrameImages& reference) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < frame.pixels(); ++i) n += reference.coverage[i] && !frame.coverage[i];
+  return n;
+}
+
+// GPU bytes of the points and lookup table of every stored level of the package (what no streaming keeps).
+std::uint64_t all_levels_bytes(const std::filesystem::path& package) {
+  VoxelObject object(package);
+  std::uint64_t total = 0;
+  for (std::uint32_t level : object.levels()) {
+    total += object.points(level).gpu_bytes();
+    total += object.lookup(level, LookupBackend::automatic).gpu_bytes();
+  }
+  return total;
+}
+
+}  // namespace
+
+TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
+  const Fixture f;
+  GlContext context;
+  const RenderSettings settings = test::test_settings(160, RenderMode::ssbvb);
+
+  VoxelObject unlimited_object(f.package);
+  Renderer unlimited(settings);
+  const FrameStats reference_stats = unlimited.render(f.scene(unlimited_object), f.camera);
+  const FrameImages reference = unlimited.read_back();
+  ASSERT_GE(reference_stats.objects_per_level.size(), 3u) << "the instances want several levels";
+  const auto bytes = unlimited_object.gpu_bytes();
+  const std::uint64_t wanted = bytes.at("points") + bytes.at("lookup");
+  const std::uint64_t everything = all_levels_bytes(f.package);
+
+  RenderSettings streamed = settings;
+  // Room for the wanted levels and the coarsest, with a little slack, but not for every level; one level
+  // uploaded per frame at most, so the convergence takes several frames.
+  streamed.gpu_budget_bytes = wanted + wanted / 4 + 65536;
+  ASSERT_LT(streamed.gpu_budget_bytes, everything);
+  streamed.upload_bytes_per_frame = 1;
+  streamed.wait_for_decodes = true;  // frames to converge independent of the machine's load
+  VoxelObject object(f.package);
+  Renderer renderer(streamed);
+  const Scene scene = f.scene(object);
+  int standing_in_frames = 0, complete_at = -1;
+  for (int frame = 0; frame < 40 && complete_at < 0; ++frame) {
+    const FrameStats stats = renderer.render(scene, f.camera);
+    ASSERT_TRUE(stats.streaming);
+    ASSERT_LE(stats.stream.resident_bytes, streamed.gpu_budget_bytes) << "frame " << frame;
+    const auto held = object.gpu_bytes();
+    ASSERT_LE(held.at("points") + held.at("lookup"), streamed.gpu_budget_bytes) << "frame " << frame;
+    ASSERT_LE(stats.stream.uploaded, 1u);
+    const FrameImages images = renderer.read_back();
+    EXPECT_EQ(holes(images, reference), 0u) << "frame " << frame << ": streaming must not hole the image";
+    if (stats.stream.instances_standing_in > 0) ++standing_in_frames;
+    if (stats.stream.instances_standing_in == 0 && stats.stream.pending == 0) {
+      complete_at = frame;
+      EXPECT_EQ(images.object_id, reference.object_id);
+      int worst = 0;
+      for (std::size_t i = 0; i < images.colour.size(); ++i)
+        worst = std::max(worst, std::abs(int(images.colour[i]) - int(reference.colour[i])));
+      EXPECT_LE(worst, 1) << "the converged frame is the unlimited one";
+      EXPECT_EQ(stats.objects_per_level, reference_stats.objects_per_level);
+    }
+  }
+  EXPECT_GE(complete_at, 2) << "one level a frame: several frames to converge";
+  EXPECT_GE(standing_in_frames, 2);
+}
+
+TEST(Streaming, ATooSmallBudgetGivesTheNearestTheirLevelsAndNeverExceedsIt) {
+  const Fixture f;
+  GlContext context;
+  const RenderSettings settings = test::test_settings(160, RenderMode::ssbvb);
+  VoxelObject unlimited_object(f.package);
+  Renderer unlimited(settings);
+  const FrameStats reference_stats = unlimited.render(f.scene(unlimited_object), f.camera);
+  const FrameImages reference = unlimited.read_back();
+
+  // Room for the finest wanted level (the nearest instance's) and the coarsest, little more.
+  VoxelObject probe(f.package);
+  const std::uint32_t finest = static_cast<std::uint32_t>(reference_stats.level);
+  const std::uint64_t finest_bytes = probe.points(finest).gpu_bytes() + probe.lookup(finest, LookupBackend::automatic).gpu_bytes();
+  RenderSettings streamed = settings;
+  streamed.gpu_budget_bytes = finest_bytes + finest_bytes / 10 + 65536;
+  streamed.wait_for_decodes = true;
+  VoxelObject object(f.package);
+  Renderer renderer(streamed);
+  const Scene scene = f.scene(object);
+  FrameStats stats;
+  for (int frame = 0; frame < 25; ++frame) {
+    stats = renderer.render(scene, f.camera);
+    ASSERT_LE(stats.stream.resident_bytes, streamed.gpu_budget_bytes) << "frame " << frame;
+    EXPECT_EQ(holes(renderer.read_back(), reference), 0u) << "frame " << frame;
+  }
+  EXPECT_EQ(stats.level, reference_stats.level) << "the nearest instance is drawn at its level";
+  EXPECT_GT(stats.stream.instances_standing_in, 0) << "the budget cannot hold every wanted level";
+}
+
+TEST(Streaming, ABudgetBelowTheCoarsestLevelIsAUsageError) {
+  const Fixture f;
+  GlContext context;
+  RenderSettings settings = test::test_settings(64, RenderMode::ssbvb);
+  settings.gpu_budget_bytes = 16;
+  VoxelObject object(f.package);
+  Renderer renderer(settings);
+  try {
+    renderer.render(f.scene(object), f.camera);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::usage);
+    EXPECT_NE(std::string(e.what()).find("coarsest level"), std::string::npos) << e.what();
+  }
+}

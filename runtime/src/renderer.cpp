@@ -479,7 +479,13 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
       glGetQueryObjectui64v(timer.start, GL_QUERY_RESULT, &start);
       glGetQueryObjectui64v(timer.end, GL_QUERY_RESULT, &end);
       const double ms = end > start ? (end - start) / 1e6 : 0.0;
-      stats.gpu_ms.emplace_back(timer.name, ms);
+      // Passes of the same name (one per instance) are summed, in the order they first ran.
+      auto same = std::find_if(stats.gpu_ms.begin(), stats.gpu_ms.end(),
+                               [&](const auto& pass) { return pass.first == timer.name; });
+      if (same == stats.gpu_ms.end())
+        stats.gpu_ms.emplace_back(timer.name, ms);
+      else
+        same->second += ms;
       stats.gpu_total_ms += ms;
       free_timers_.push_back(timer.start);
       free_timers_.push_back(timer.end);

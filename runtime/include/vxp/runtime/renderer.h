@@ -97,7 +97,7 @@ struct Scene {
 constexpr std::uint32_t kNoObject = 0xFFFFFFFFu;
 
 struct FrameStats {
-  std::vector<std::pair<std::string, double>> gpu_ms;  // per pass, in order (stats only)
+  std::vector<std::pair<std::string, double>> gpu_ms;  // per pass, summed over instances, in order (stats only)
   double gpu_total_ms = 0;
   double cpu_ms = 0;  // render() wall time, including the wait for the GPU
   int level = -1;     // drawn level of the nearest drawn voxel instance, -1 when none was drawn

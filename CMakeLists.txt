@@ -17,6 +17,8 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(VXP_BUILD_TESTS "Build the test suite" ON)
 option(VXP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(VXP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets (tests/fuzz; clang only, its own build folder: scripts/fuzz uses build-fuzz/).
+option(VXP_FUZZ "Build the libFuzzer targets with ASan and UBSan (clang)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
@@ -29,6 +31,15 @@ if(VXP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(VXP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VXP_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(formats)
 add_subdirectory(runtime)
@@ -37,6 +48,9 @@ add_subdirectory(tools)
 if(VXP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VXP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # An engine finds us with find_package(vxp) and links vxp::runtime (which brings vxp::formats).

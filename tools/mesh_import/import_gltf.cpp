@@ -123,8 +123,19 @@ struct GltfReader {
     if (component_size <= 0 || components <= 0) throw_bad_input(path, here, "unknown component or element type");
     const std::size_t element = static_cast<std::size_t>(component_size) * components;
     const std::size_t stride = view.byteStride ? view.byteStride : element;
+    // Found in hardening (issue 8): a count near 2^64 / stride wrapped `need` around, passed the check, and the
+    // vector for the positions threw length_error. Compare without products or sums that can overflow.
+    if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset ||
+        accessor.byteOffset > view.byteLength ||
+        (accessor.count > 0 && (element > view.byteLength - accessor.byteOffset ||
+                                accessor.count - 1 > (view.byteLength - accessor.byteOffset - element) / stride)))
+      throw_bad_input(path, here,
+                      "reaches past the end of its buffer (" + std::to_string(accessor.count) + " elements of " +
+                          std::to_string(stride) + " bytes from offset " + std::to_string(accessor.byteOffset) +
+                          " in a view of " + std::to_string(view.byteLength) + " bytes, buffer holds " +
+                          std::to_string(buffer.data.size()) + ")");
     const std::size_t need = accessor.count == 0 ? 0 : accessor.byteOffset + stride * (accessor.count - 1) + element;
-    if (view.byteOffset + view.byteLength > buffer.data.size() || need > view.byteLength)
+    if (need > view.byteLength)
       throw_bad_input(path, here,
                       "reaches past the end of its buffer (" + std::to_string(need) + " bytes needed in a view of " +
                           std::to_string(view.byteLength) + ", buffer holds " + std::to_string(buffer.data.size()) +

@@ -5,10 +5,15 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "tools/mesh_import/import_internal.h"
 #include "vxp/formats/error.h"
@@ -28,10 +33,99 @@ using Mesh = OpenMesh::PolyMesh_ArrayKernelT<ImportTraits>;
 class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
  public:
   // `one_based`: report indices as the file writes them (OBJ counts from 1).
-  CheckingImporter(Mesh& mesh, bool one_based) : ImporterT<Mesh>(mesh), mesh_(mesh), one_based_(one_based) {}
+  CheckingImporter(Mesh& mesh, bool one_based, std::uintmax_t file_bytes)
+      : ImporterT<Mesh>(mesh), mesh_(mesh), one_based_(one_based), file_bytes_(file_bytes) {}
+
+  // Found in hardening (issue 8): OpenMesh's readers trust the counts of a header. "OFF\n353535235358 6 0"
+  // (assimp's invalid/OutOfMemory.off) made the OFF reader reserve and then add vertices past the end of the file
+  // until memory ran out. Every vertex and face takes at least a byte of the file, so neither the reservation nor
+  // the elements added may exceed the file's size; past it the read stops (TooManyElements) as bad input.
+  struct TooManyElements {};
+  void reserve(unsigned int nV, unsigned int nE, unsigned int nF) override {
+    auto cap = [&](unsigned int n) { return static_cast<unsigned int>(std::min<std::uintmax_t>(n, file_bytes_)); };
+    ImporterT<Mesh>::reserve(cap(nV), cap(nE), cap(nF));
+  }
+  OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+    return count_vertex(), ImporterT::add_vertex(p);
+  }
+  OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+    return count_vertex(), ImporterT::add_vertex(p);
+  }
+  OpenMesh::VertexHandle add_vertex() override { return count_vertex(), ImporterT::add_vertex(); }
+  bool too_many_elements() const { return too_many_; }
+
+  // Found by fuzz_mesh_openmesh (issue 8): OpenMesh's OBJ reader passes handle -1 for a corner it could not parse
+  // ("f 5/1/1 6/2/1 \xb8 8/3/1") and for a face the importer refused, and ImporterT writes the property at index
+  // -1 (heap out of bounds). Attributes of an element that does not exist are dropped here.
+  bool valid(OpenMesh::VertexHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_vertices(); }
+  bool valid(OpenMesh::FaceHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_faces(); }
+  bool valid(OpenMesh::HalfedgeHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_halfedges(); }
+  void set_normal(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_normal(OpenMesh::VertexHandle h, const OpenMesh::Vec3d& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec3uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec4uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec4f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_texcoord(OpenMesh::VertexHandle h, const OpenMesh::Vec2f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::HalfedgeHandle h, const OpenMesh::Vec2f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::HalfedgeHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void add_face_texcoords(OpenMesh::FaceHandle f, OpenMesh::VertexHandle v,
+                          const std::vector<OpenMesh::Vec2f>& x) override {
+    if (valid(f) && valid(v)) ImporterT<Mesh>::add_face_texcoords(f, v, x);
+  }
+  void add_face_texcoords(OpenMesh::FaceHandle f, OpenMesh::VertexHandle v,
+                          const std::vector<OpenMesh::Vec3f>& x) override {
+    if (valid(f) && valid(v)) ImporterT<Mesh>::add_face_texcoords(f, v, x);
+  }
+  void set_face_texindex(OpenMesh::FaceHandle f, int id) override {
+    if (valid(f)) ImporterT<Mesh>::set_face_texindex(f, id);
+  }
+  void set_normal(OpenMesh::FaceHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_normal(OpenMesh::FaceHandle h, const OpenMesh::Vec3d& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec3uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec4uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec4f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
 
   OpenMesh::FaceHandle add_face(const VHandles& indices) override {
     const std::uint64_t face = faces_seen_++;
+    if (faces_seen_ > file_bytes_) {
+      too_many_ = true;
+      throw TooManyElements{};
+    }
     for (const auto& vh : indices) {
       if (!bad_index_ && (vh.idx() < 0 || static_cast<std::size_t>(vh.idx()) >= mesh_.n_vertices())) {
         std::ostringstream what;
@@ -52,14 +146,25 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
   }
 
   const std::optional<std::string>& bad_index() const { return bad_index_; }
+  std::uintmax_t file_bytes() const { return file_bytes_; }
   std::uint64_t degenerate() const { return degenerate_; }
 
  private:
   Mesh& mesh_;
   bool one_based_;
+  std::uintmax_t file_bytes_;
   std::uint64_t faces_seen_ = 0;
   std::uint64_t degenerate_ = 0;
+  std::uint64_t vertices_seen_ = 0;
+  bool too_many_ = false;
   std::optional<std::string> bad_index_;
+
+  void count_vertex() {
+    if (++vertices_seen_ > file_bytes_) {
+      too_many_ = true;
+      throw TooManyElements{};
+    }
+  }
 };
 
 // Keeps OpenMesh's reader chatter (omerr/omlog) off stderr while a file is read.
@@ -76,6 +181,108 @@ struct QuietOpenMesh {
   }
 };
 
+// OpenMesh's OFF reader loops over the face count of the header even after the file has ended (pushing vertex
+// indices it never reads), so "OFF\n4000000000 4000000000 0" with three vertices hung (found in hardening, issue 8).
+// Checks the header's counts against the file size first: every vertex and face takes at least a byte. Returns
+// the problem, or nothing when the counts fit or the header is not one this can read (OpenMesh then decides).
+std::optional<std::string> off_counts_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string token;
+  auto next = [&]() -> bool {
+    while (in >> token) {
+      if (token[0] != '#') return true;
+      std::string rest;
+      std::getline(in, rest);  // a comment runs to the end of its line
+    }
+    return false;
+  };
+  if (!next() || token.size() < 3 || token.compare(token.size() - 3, 3, "OFF") != 0) return std::nullopt;
+  const bool dimension = token.find('n') != std::string::npos;  // nOFF: the vertex dimension comes first
+  std::uint64_t counts[2] = {0, 0};
+  if (!next()) return std::nullopt;
+  if (token == "BINARY") {
+    in.ignore(1);  // the newline; then big-endian 32-bit integers
+    unsigned char b[16];
+    const int words = dimension ? 4 : 3;
+    if (!in.read(reinterpret_cast<char*>(b), 4 * words)) return std::nullopt;
+    const unsigned char* c = b + (dimension ? 4 : 0);
+    for (int i = 0; i < 2; ++i)
+      counts[i] = (std::uint64_t(c[4 * i]) << 24) | (c[4 * i + 1] << 16) | (c[4 * i + 2] << 8) | c[4 * i + 3];
+  } else {
+    if (dimension && !next()) return std::nullopt;
+    for (int i = 0; i < 2; ++i) {
+      if (i > 0 && !next()) return std::nullopt;
+      try {
+        counts[i] = std::stoull(token);
+      } catch (const std::exception&) {
+        return std::nullopt;
+      }
+    }
+  }
+  if (counts[0] > file_bytes || counts[1] > file_bytes || counts[0] + counts[1] > file_bytes)
+    return "the header claims " + std::to_string(counts[0]) + " vertices and " + std::to_string(counts[1]) +
+           " faces; the file has " + std::to_string(file_bytes) + " bytes";
+  return std::nullopt;
+}
+
+// OpenMesh's PLY header parser loops forever on headers it does not expect: no "end_header" line, or a garbled
+// "format" line (both found by fuzz_mesh_openmesh, issue 8). The header is checked against the PLY grammar
+// here first: format, comment, obj_info, element NAME COUNT, property TYPE NAME, property list TYPE TYPE NAME,
+// end_header. Returns the problem, or nothing for a well-formed header (or a file that is not PLY).
+std::optional<std::string> ply_header_problem(const std::filesystem::path& path) {
+  static const std::set<std::string> types = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                              "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                              "int32", "uint32", "float32", "float64"};
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return std::nullopt;
+  bool seen_element = false;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    const std::string where = "line " + std::to_string(number) + ": ";
+    if (w.empty()) return where + "empty header line";
+    const std::string& key = w[0];
+    if (key == "end_header") return std::nullopt;
+    if (key == "comment" || key == "obj_info") continue;
+    bool ok = false;
+    // A property before any element crashed OpenMesh's header parser (SEGV, found by fuzz_mesh_openmesh); the
+    // format line comes first.
+    if (number == 2 && key != "format") return where + "the PLY header must start with its format line";
+    if (key == "property" && !seen_element) return where + "a property before any element";
+    seen_element |= key == "element";
+    if (key == "format")
+      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+    else if (key == "element")
+      ok = w.size() == 3 && w[2].find_first_not_of("0123456789") == std::string::npos && w[2].size() <= 19;
+    else if (key == "property")
+      ok = (w.size() == 3 && types.count(w[1])) ||
+           (w.size() == 5 && w[1] == "list" && types.count(w[2]) && types.count(w[3]));
+    if (!ok) return where + "not a PLY header line: '" + line.substr(0, 80) + "'";
+  }
+  return "the PLY header has no end_header line";
+}
+
+// OpenMesh's OBJ reader aborts the process (assert(!vhandles.empty()), Debian builds it with assertions) on a face
+// whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
+// corner of a face line must start with its vertex index. Returns the first offending line, or nothing.
+std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::uint64_t number = 1; std::getline(in, line); ++number) {
+    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream corners(line.substr(2));
+    for (std::string corner; corners >> corner;) {
+      const char c = corner[0];
+      if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+'))
+        return "line " + std::to_string(number) + ": face corner '" + corner.substr(0, 40) + "' has no vertex index";
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOptions& options) {
@@ -89,12 +296,28 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
       OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceColor;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  CheckingImporter importer(mesh, extension == ".obj");
+  std::error_code size_error;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  if (extension == ".off" && !size_error)
+    if (auto problem = off_counts_problem(path, file_bytes)) throw_bad_input(path, "header", *problem);
+  if (extension == ".ply")
+    if (auto problem = ply_header_problem(path)) throw_bad_input(path, "header", *problem);
+  if (extension == ".obj")
+    if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
+  CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
   bool ok = false;
   {
     QuietOpenMesh quiet;
-    ok = OpenMesh::IO::IOManager().read(path.string(), importer, read_options);
+    try {
+      ok = OpenMesh::IO::IOManager().read(path.string(), importer, read_options);
+    } catch (const CheckingImporter::TooManyElements&) {
+      ok = false;
+    }
   }
+  if (importer.too_many_elements())
+    throw_bad_input(path, "",
+                    "the header claims more vertices or faces than the file's " +
+                        std::to_string(importer.file_bytes()) + " bytes can hold");
   if (importer.bad_index()) throw_bad_input(path, "", *importer.bad_index());
   if (!ok) throw_bad_input(path, "", "OpenMesh cannot parse the file");
 

@@ -4,7 +4,7 @@
 //
 // Safe on untrusted input in the sense that every malformed element (an index out of range, an accessor
 // past the end of its buffer, a file that does not parse) throws vxp::Error(bad_input) naming the file and
-// the element; it has not been fuzzed.
+// the element. Fuzzed by tests/fuzz (scripts/fuzz): fuzz_mesh_openmesh and fuzz_mesh_gltf.
 #pragma once
 
 #include <array>

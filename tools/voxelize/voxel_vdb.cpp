@@ -2,6 +2,10 @@
 // recording the grid transform exactly (see voxelize.h).
 #include <sys/resource.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
 #include <openvdb/io/File.h>
 
 #include "tools/common/atomic_output.h"
@@ -44,6 +48,25 @@ T find_meta(const openvdb::MetaMap& meta, const std::filesystem::path& path, con
   return typed->value();
 }
 
+// openvdb::io::File::write ignores the state of its stream after writing, so a full disk left a truncated .vdb
+// that was renamed into place (found in hardening, issue 8). This writes the same bytes (Archive::write, seekable,
+// exactly what File::write does) into a stream of ours and checks it after the last byte is flushed.
+class CheckedVdbWriter : public openvdb::io::Archive {
+ public:
+  void write_file(const std::filesystem::path& file, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta,
+                  const std::filesystem::path& target) const {
+    std::ofstream out(file, std::ios_base::out | std::ios_base::binary | std::ios_base::trunc);
+    if (!out)
+      throw_environment(target, std::string("cannot open the OpenVDB file for writing: ") + std::strerror(errno));
+    errno = 0;
+    Archive::write(out, grids, /*seekable=*/true, meta);
+    out.close();
+    if (out.fail())
+      throw_environment(target, std::string("cannot write the OpenVDB file: ") +
+                                    (errno ? std::strerror(errno) : "the write failed (disk full?)"));
+  }
+};
+
 }  // namespace
 
 void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& set) {
@@ -79,9 +102,7 @@ void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& set)
 
   write_atomically(path, [&](const std::filesystem::path& temporary) {
     try {
-      openvdb::io::File file(temporary.string());
-      file.write(grids, meta);
-      file.close();
+      CheckedVdbWriter().write_file(temporary, openvdb::GridCPtrVec(grids.begin(), grids.end()), meta, path);
     } catch (const openvdb::Exception& e) {
       throw_environment(path, std::string("cannot write the OpenVDB file: ") + e.what());
     }

@@ -282,6 +282,13 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
                                                          : (std::abs(n.y) >= std::abs(n.z) ? 1 : 2);
             const int u = (w + 1) % 3, v = (w + 2) % 3;
             const double plane = glm::dot(n, p.v[0]);
+            // Found in hardening (issue 8): the unit normal of a sliver or needle is only as accurate as its short
+            // edge, so its corners can lie well off the plane computed from it (1e-3 voxels and more), and cells
+            // the triangle meets fell outside [wmin, wmax]: holes. Widen the column range by the corners' distance
+            // from that plane along w (about 1e-16 voxels for a well-shaped triangle).
+            double off_plane = 0;
+            for (int k = 1; k < 3; ++k) off_plane = std::max(off_plane, std::abs(glm::dot(n, p.v[k]) - plane));
+            const double margin = 1e-6 + off_plane / std::abs(n[w]);
             for (int a = lo[u]; a <= hi[u]; ++a) {
               for (int b = lo[v]; b <= hi[v]; ++b) {
                 double wmin = INFINITY, wmax = -INFINITY;
@@ -293,8 +300,8 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
                 }
                 // Closed cell c meets [wmin, wmax] iff ceil(wmin) - 1 <= c <= floor(wmax); a margin of 1e-6 voxels
                 // covers the rounding of wmin/wmax (the separating axis test below decides exactly).
-                const int first = static_cast<int>(std::max<double>(lo[w], std::ceil(wmin - 1e-6) - 1));
-                const int last = static_cast<int>(std::min<double>(hi[w], std::floor(wmax + 1e-6)));
+                const int first = static_cast<int>(std::max<double>(lo[w], std::ceil(wmin - margin) - 1));
+                const int last = static_cast<int>(std::min<double>(hi[w], std::floor(wmax + margin)));
                 for (int c = first; c <= last; ++c) {
                   glm::ivec3 voxel;
                   voxel[u] = a;

@@ -1,0 +1,510 @@
+// Malformed and hostile inputs (issue 8): every one a clear vxp::Error naming the file (or a counted skip), never a
+// crash; and outputs that cannot be written (read-only folder, full disk) leave no partial file and lose nothing.
+#include <gtest/gtest.h>
+
+#include <sys/mount.h>
+#include <unistd.h>
+#include <zstd.h>
+
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+
+#include "test_support.h"
+#include "tests/voxelize/analytic_meshes.h"
+#include "tools/inspect/inspect.h"
+#include "tools/mesh_import/mesh_import.h"
+#include "tools/svo/package_stages.h"
+#include "tools/voxelize/voxelize.h"
+#include "vxp/formats/codec.h"
+#include "vxp/formats/error.h"
+#include "vxp/formats/lookup_pages.h"
+#include "vxp/formats/package_reader.h"
+#include "vxp/formats/package_writer.h"
+
+namespace vxp::test {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kAssimp = "/usr/share/assimp/models";
+
+#define SKIP_WITHOUT(path) \
+  if (!fs::exists(path)) GTEST_SKIP() << (path) << " is absent (Debian package assimp-testmodels)"
+
+// The message of the vxp::Error that `body` throws; a failure if it throws nothing or something else.
+template <typename Body>
+std::string error_of(Body&& body, ErrorKind expected = ErrorKind::bad_input) {
+  try {
+    body();
+  } catch (const Error& e) {
+    EXPECT_EQ(static_cast<int>(e.kind()), static_cast<int>(expected)) << e.what();
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a vxp::Error: " << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return {};
+}
+
+// Files in `dir` (temporaries included: a failed write must leave none).
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Meshes
+
+TEST(HostileFiles, EveryAssimpGltfIsImportedOrRefusedNamingTheFile) {
+  SKIP_WITHOUT(kAssimp / "glTF2");
+  std::map<std::string, int> outcomes;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(kAssimp / "glTF2")) {
+    const auto ext = e.path().extension().string();
+    if (ext == ".gltf" || ext == ".glb") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_GT(files.size(), 20u);
+  for (const auto& path : files) {
+    SCOPED_TRACE(path.string());
+    std::string outcome;
+    try {
+      const TriangleSoup soup = import_mesh(path);
+      VoxelizeOptions options;
+      options.level = 4;
+      VoxelizeStats stats;
+      voxelize(soup, options, path.string(), &stats);
+      outcome =
+          stats.skipped_non_finite || stats.skipped_degenerate ? "imported, triangles skipped and counted" : "imported";
+      if (stats.skipped_non_finite)
+        std::cout << "  " << path.lexically_relative(kAssimp).string() << ": " << stats.skipped_non_finite
+                  << " triangles with a non-finite corner skipped\n";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_input) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << "does not name the file: " << e.what();
+      outcome = "refused";
+      std::cout << "  " << path.lexically_relative(kAssimp).string() << ": " << e.what() << "\n";
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a vxp::Error: " << e.what();
+      outcome = "other exception";
+    }
+    ++outcomes[outcome];
+  }
+  for (const auto& [outcome, n] : outcomes) std::cout << "assimp glTF2: " << n << " " << outcome << "\n";
+  EXPECT_EQ(outcomes.count("other exception"), 0u);
+}
+
+TEST(HostileFiles, TheMalformedAssimpGltfFilesAreEachAClearErrorOrACountedSkip) {
+  const fs::path dir = kAssimp / "glTF2";
+  SKIP_WITHOUT(dir / "IndexOutOfRange");
+  // Refused: the message names the file and the element.
+  const std::pair<const char*, const char*> refused[] = {
+      {"IndexOutOfRange/IndexOutOfRange.gltf", "out of range"},
+      {"IndexOutOfRange/AllIndicesOutOfRange.gltf", "out of range"},
+      {"MissingBin/BoxTextured.gltf", "BoxTextured.gltf"},
+      {"RecursiveNodes/RecursiveNodes.gltf", "node"},
+      {"SchemaFailures/sceneWrongType.gltf", "sceneWrongType.gltf"},
+      {"wrongTypes/badArray.gltf", "badArray.gltf"},
+  };
+  for (const auto& [file, says] : refused) {
+    const std::string message = error_of([&] { import_mesh(dir / file); });
+    EXPECT_NE(message.find((dir / file).string()), std::string::npos) << message;
+    EXPECT_NE(message.find(says), std::string::npos) << message;
+  }
+  // Infinite positions: imported, and the voxelizer skips and counts the triangles that have them.
+  const auto infinite = dir / "BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb";
+  VoxelizeStats stats;
+  VoxelizeOptions options;
+  options.level = 4;
+  try {
+    voxelize(import_mesh(infinite), options, infinite.string(), &stats);
+    EXPECT_GT(stats.skipped_non_finite, 0u);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(infinite.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostileFiles, AssimpInvalidMeshesAreRefusedNotACrash) {
+  SKIP_WITHOUT(kAssimp / "invalid");
+  for (const char* name : {"OutOfMemory.off", "empty.obj", "empty.off", "empty.ply", "malformed.obj"}) {
+    const fs::path path = kAssimp / "invalid" / name;
+    SCOPED_TRACE(path.string());
+    const std::string message = error_of([&] { import_mesh(path); });
+    EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  }
+  // malformed2.obj is a cube whose object is named "-1" and some of whose faces OpenMesh drops: it imports.
+  EXPECT_GT(import_mesh(kAssimp / "invalid/malformed2.obj").triangle_count(), 0u);
+}
+
+// Found in hardening: "OFF\n353535235358 6 0" made OpenMesh reserve gigabytes (bad_alloc). Now the reservation is
+// capped by the file size and the lie is a parse error.
+TEST(HostileFiles, AnOffHeaderClaimingBillionsOfVerticesIsABadInputNotAnAllocation) {
+  const auto path = scratch_dir() / "huge.off";
+  std::ofstream(path) << "OFF\n4000000000 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+}
+
+TEST(HostileFiles, APlyHeaderClaimingBillionsOfElementsIsABadInput) {
+  const auto path = scratch_dir() / "huge.ply";
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                         "property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\n"
+                         "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  error_of([&] { import_mesh(path); });
+}
+
+// Found by fuzz_mesh_openmesh: OpenMesh's PLY reader looped forever on a header without end_header.
+TEST(HostileFiles, APlyHeaderWithoutEndHeaderIsABadInputNotAHang) {
+  const auto path = scratch_dir() / "open.ply";
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                         "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  // The first data line is where the header check stops: not a header line.
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(path.string() + ": header: line 9"), std::string::npos);
+  // A garbled format line (found by fuzz_mesh_openmesh, also a hang).
+  std::ofstream(path) << "ply\nformat binary_little_endian \xd5\xd1"
+                         "ent VCGLIB generated\nelement vertex 8\n"
+                         "property float x\nproperty float y\nproperty float z\nend_header\n";
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find("line 2"), std::string::npos);
+  // A property before any element (found by fuzz_mesh_openmesh: a SEGV in OpenMesh's header parser).
+  std::ofstream(path) << "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n";
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find("a property before any element"), std::string::npos);
+}
+
+// Found by fuzz_mesh_openmesh: a face corner OpenMesh's OBJ reader cannot parse (a stray byte) came back as vertex
+// handle -1, and the texture coordinate was written at index -1 (heap out of bounds under ASan). Now the corner's
+// attributes are dropped: the file imports or is refused, never a write out of bounds.
+TEST(HostileFiles, AnObjFaceWithAnUnparsableCornerWritesNothingOutOfBounds) {
+  const auto path = scratch_dir() / "stray.obj";
+  std::ofstream(path, std::ios::binary)
+      << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+         "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+         "f 1/1/1 3/2/1 4/3/1 2/4/1\nf 5/1/1 6/2/1 \xb8 8/3/1 7/4/1\nf 1/1/1 2/2/1 6/3/1 5/4/1\n";
+  try {
+    EXPECT_GT(import_mesh(path).triangle_count(), 0u);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+}
+
+// Found by fuzz_mesh_openmesh: OpenMesh's OBJ reader aborted the process (a failed assert in Debian's build) on a
+// face whose first corner has no vertex index.
+TEST(HostileFiles, AnObjFaceCornerWithoutAVertexIndexIsABadInputNotAnAbort) {
+  const auto path = scratch_dir() / "slash.obj";
+  std::ofstream(path) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf /1//1 2//1 3//1\n";
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(path.string() + ": line 6: face corner '/1//1'"),
+            std::string::npos);
+}
+
+// Found in review for this suite: a count near 2^64 / stride wrapped the accessor bounds check around and the
+// positions vector threw std::length_error (not a vxp::Error).
+TEST(HostileFiles, AGltfAccessorWithAHugeCountIsRefused) {
+  // count * stride overflows 64 bits in a naive bounds check.
+  const auto path = scratch_dir() / "huge.gltf";
+  std::ofstream(path)
+      << R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,)"
+         R"("uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],)"
+         R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":1537228672809129302,"type":"VEC3"}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],)"
+         R"("scenes":[{"nodes":[0]}]})";
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Packages
+
+// Recomputes every checksum a writer would (sections, TOC, header), so a test can change one field and see the
+// reader's structural check rather than a checksum mismatch.
+void refresh_checksums(std::vector<std::byte>& bytes) {
+  pkg::Header h;
+  std::memcpy(&h, bytes.data(), sizeof h);
+  for (std::uint64_t i = 0; i < h.toc_count; ++i) {
+    pkg::TocEntry e;
+    const std::uint64_t at = h.toc_offset + i * h.toc_entry_size;
+    std::memcpy(&e, bytes.data() + at, sizeof e);
+    e.checksum = checksum(std::span(bytes).subspan(e.offset, e.stored_size));
+    std::memcpy(bytes.data() + at, &e, sizeof e);
+  }
+  h.toc_checksum = checksum(std::span(bytes).subspan(h.toc_offset, h.toc_count * h.toc_entry_size));
+  std::memcpy(bytes.data(), &h, sizeof h);
+  h.header_checksum = checksum(std::span(bytes).first(56));
+  std::memcpy(bytes.data(), &h, sizeof h);
+}
+
+pkg::Header header_of(const std::vector<std::byte>& bytes) {
+  pkg::Header h;
+  std::memcpy(&h, bytes.data(), sizeof h);
+  return h;
+}
+
+// The TOC entry of (kind, level) and its byte position.
+std::pair<pkg::TocEntry, std::uint64_t> toc_entry(const std::vector<std::byte>& bytes, pkg::SectionKind kind,
+                                                  std::uint32_t level) {
+  const pkg::Header h = header_of(bytes);
+  for (std::uint64_t i = 0; i < h.toc_count; ++i) {
+    pkg::TocEntry e;
+    const std::uint64_t at = h.toc_offset + i * h.toc_entry_size;
+    std::memcpy(&e, bytes.data() + at, sizeof e);
+    if (e.kind == static_cast<std::uint32_t>(kind) && e.level == level) return {e, at};
+  }
+  ADD_FAILURE() << "no such section";
+  return {};
+}
+
+std::string verify_error(const fs::path& path) {
+  return error_of([&] {
+    const PackageReader reader(path);
+    verify_package(reader);
+  });
+}
+
+TEST(HostileFiles, ATocClaiming2To40EntriesIsRefusedBeforeAnyAllocation) {
+  const auto path = scratch_dir() / "toc.vxp";
+  write_sphere_package(path);
+  auto bytes = read_file(path);
+  pkg::Header h = header_of(bytes);
+  h.toc_count = std::uint64_t(1) << 40;
+  std::memcpy(bytes.data(), &h, sizeof h);
+  h.header_checksum = checksum(std::span(bytes).first(56));
+  std::memcpy(bytes.data(), &h, sizeof h);
+  write_file(path, bytes);
+  const std::string message = verify_error(path);
+  EXPECT_NE(message.find(path.string() + ": table of contents"), std::string::npos) << message;
+  EXPECT_NE(message.find("1099511627776 entries"), std::string::npos) << message;
+}
+
+TEST(HostileFiles, ALevelOf40IsRefused) {
+  const auto path = scratch_dir() / "level.vxp";
+  write_sphere_package(path);
+  auto bytes = read_file(path);
+  auto [entry, at] = toc_entry(bytes, pkg::SectionKind::lod_points, 5);
+  entry.level = 40;
+  std::memcpy(bytes.data() + at, &entry, sizeof entry);
+  refresh_checksums(bytes);
+  write_file(path, bytes);
+  const std::string message = verify_error(path);
+  EXPECT_NE(message.find("level 40 is outside 0..16"), std::string::npos) << message;
+}
+
+// The package at `path` with page_directory[level] replaced by `change(directory)` (stored uncompressed).
+void rewrite_page_directory(const fs::path& path, std::uint32_t level,
+                            const std::function<void(std::vector<std::byte>&)>& change) {
+  const fs::path copy = path.parent_path() / ("copy-" + path.filename().string());
+  {
+    const PackageReader reader(path);
+    const SectionInfo* directory = reader.find(pkg::SectionKind::page_directory, level);
+    auto raw = reader.read(*directory);
+    change(raw);
+    PackageWriter writer(copy);
+    writer.copy_from(reader, [&](const SectionInfo& s) { return &s != directory; });
+    writer.add(pkg::SectionKind::page_directory, level, raw,
+               {.codec = pkg::Codec::none, .item_count = directory->item_count});
+    writer.commit();
+  }
+  fs::rename(copy, path);
+}
+
+TEST(HostileFiles, APageSizeOf0InAPageDirectoryIsRefused) {
+  const auto path = scratch_dir() / "page0.vxp";
+  write_sphere_package(path);
+  rewrite_page_directory(path, 4, [](std::vector<std::byte>& raw) {
+    PageDirectoryHeader directory;
+    std::memcpy(&directory, raw.data(), sizeof directory);
+    directory.page_size[1] = 0;
+    std::memcpy(raw.data(), &directory, sizeof directory);
+  });
+  const std::string message = verify_error(path);
+  EXPECT_NE(message.find("page_directory[4]"), std::string::npos) << message;
+  EXPECT_NE(message.find("page size 0"), std::string::npos) << message;
+}
+
+TEST(HostileFiles, APageDirectoryClaiming2To40PagesIsRefused) {
+  const auto path = scratch_dir() / "pages.vxp";
+  write_sphere_package(path);
+  rewrite_page_directory(path, 5, [](std::vector<std::byte>& raw) {
+    PageDirectoryHeader directory;
+    std::memcpy(&directory, raw.data(), sizeof directory);
+    directory.page_count = std::uint64_t(1) << 40;
+    std::memcpy(raw.data(), &directory, sizeof directory);
+  });
+  const std::string message = verify_error(path);
+  EXPECT_NE(message.find("page_directory[5]: page count 1099511627776"), std::string::npos) << message;
+}
+
+// A zstd frame whose header declares `declared` bytes while it holds `content`: the Frame_Content_Size field is
+// rewritten in place (the frame is written with a 4-byte field and no checksum, so only that field changes).
+std::vector<std::byte> lying_zstd_frame(std::size_t content, std::uint32_t declared) {
+  std::vector<std::byte> raw(content, std::byte{0});
+  std::vector<std::byte> frame(ZSTD_compressBound(raw.size()));
+  ZSTD_CCtx* cctx = ZSTD_createCCtx();
+  ZSTD_CCtx_setParameter(cctx, ZSTD_c_checksumFlag, 0);
+  const std::size_t n = ZSTD_compress2(cctx, frame.data(), frame.size(), raw.data(), raw.size());
+  ZSTD_freeCCtx(cctx);
+  frame.resize(n);
+  const auto descriptor = std::to_integer<unsigned>(frame[4]);
+  EXPECT_EQ(descriptor >> 6, 2u) << "expected a 4-byte content size field";
+  const std::size_t at = 5 + ((descriptor & 0x20) ? 0 : 1) + std::array<int, 4>{0, 1, 2, 4}[descriptor & 3];
+  std::memcpy(frame.data() + at, &declared, 4);
+  return frame;
+}
+
+// A package whose lod_points[1] section is `stored` (zstd) with the given raw size in the TOC.
+fs::path package_with_section(const fs::path& path, const std::vector<std::byte>& stored, std::uint64_t raw_size) {
+  PackageWriter writer(path);
+  Metadata metadata;
+  metadata.source_file = "bomb";
+  metadata.bounds_max = {1, 1, 1};
+  metadata.grid.finest_level = 1;
+  metadata.grid.voxel_size = 0.5;
+  write_metadata(writer, metadata);
+  SectionInfo section{pkg::SectionKind::lod_points,   1,   0, 0, raw_size, pkg::Codec::zstd, pkg::kSectionRequired, 0,
+                      raw_size / sizeof(PointRecord), true};
+  writer.add_encoded(section, stored);
+  writer.commit();
+  return path;
+}
+
+TEST(HostileFiles, ZstdSectionsThatLieAboutTheirSizeAreRefused) {
+  const auto dir = scratch_dir();
+  struct Case {
+    const char* name;
+    std::vector<std::byte> stored;
+    std::uint64_t raw_size;
+    const char* says;
+  };
+  const std::size_t mib = 1 << 20;
+  const Case cases[] = {
+      // Claims a small raw size; the frame declares (and holds) 64 MiB.
+      {"small-claim", encode(pkg::Codec::zstd, std::vector<std::byte>(64 * mib)), 1000, "declares"},
+      // Frame and TOC both claim 20 bytes; the frame holds 64 MiB (a bomb that the size check alone would pass).
+      {"small-frame", lying_zstd_frame(64 * mib, 20), 20, "lod_points[1]"},
+      // Frame and TOC claim 100 MiB; the frame holds 1 MiB.
+      {"huge-frame", lying_zstd_frame(mib, 100 * mib), 100 * mib, "lod_points[1]"},
+      // The TOC claims 2^40 bytes from a few hundred.
+      {"huge-claim", encode(pkg::Codec::zstd, std::vector<std::byte>(4000)), std::uint64_t(1) << 40,
+       "more than zstd can produce"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const auto path = package_with_section(dir / (std::string(c.name) + ".vxp"), c.stored, c.raw_size);
+    const std::string message = verify_error(path);
+    EXPECT_NE(message.find(path.string() + ": lod_points[1]"), std::string::npos) << message;
+    EXPECT_NE(message.find(c.says), std::string::npos) << message;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Outputs that cannot be written
+
+// A tmpfs mounted on `dir` for the test's lifetime (root only; skipped elsewhere).
+struct Tmpfs {
+  fs::path dir;
+  bool mounted = false;
+  Tmpfs(const fs::path& at, const std::string& options) : dir(at) {
+    fs::create_directories(dir);
+    mounted = ::geteuid() == 0 && ::mount("tmpfs", dir.c_str(), "tmpfs", 0, options.c_str()) == 0;
+  }
+  void remount_read_only() {
+    if (mounted) mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, nullptr) == 0;
+  }
+  ~Tmpfs() {
+    if (mounted) ::umount(dir.c_str());
+  }
+};
+
+struct Converted {
+  VoxelGridSet grids;
+  SparseVoxelOctree svo;
+};
+
+const Converted& icosphere_grids() {
+  static const Converted converted = [] {
+    VoxelizeOptions options;
+    options.level = 7;
+    VoxelGridSet grids = voxelize(icosphere({0, 0, 0}, 1.0, 4), options, "icosphere");
+    SparseVoxelOctree svo = octree_of(grids);
+    return Converted{std::move(grids), std::move(svo)};
+  }();
+  return converted;
+}
+
+TEST(HostileFiles, AFullDiskIsAnEnvironmentErrorThatLeavesNoPartialFileAndKeepsTheOldOne) {
+  Tmpfs disk(scratch_dir() / "disk", "size=128k");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount a tmpfs (needs root): full-disk case not run";
+  const auto& c = icosphere_grids();
+  // An older, small package under the target name survives the failed write byte for byte.
+  const fs::path package = disk.dir / "sphere.vxp";
+  write_sphere_package(package, {.finest_level = 3, .coarsest_level = 1});
+  const auto old_bytes = read_file(package);
+  std::string message =
+      error_of([&] { write_converted_package(c.svo, package_metadata(c.grids), {}, package); }, ErrorKind::environment);
+  EXPECT_NE(message.find(package.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("No space left"), std::string::npos) << message;
+  EXPECT_EQ(listing(disk.dir), std::vector<std::string>{"sphere.vxp"});
+  EXPECT_EQ(read_file(package), old_bytes);
+
+  // The voxelize stage's .vdb (found in hardening: OpenVDB's File::write ignored the failed stream, and a truncated
+  // .vdb was renamed into place with exit code 0).
+  const fs::path vdb = disk.dir / "sphere.vdb";
+  message = error_of([&] { write_voxel_vdb(vdb, c.grids); }, ErrorKind::environment);
+  EXPECT_NE(message.find(vdb.string()), std::string::npos) << message;
+  EXPECT_EQ(listing(disk.dir), std::vector<std::string>{"sphere.vxp"});
+}
+
+TEST(HostileFiles, AReadOnlyOutputFolderIsAnEnvironmentErrorNamingTheFile) {
+  Tmpfs folder(scratch_dir() / "ro", "size=1m");
+  if (!folder.mounted) GTEST_SKIP() << "cannot mount a tmpfs (needs root): read-only folder case not run";
+  folder.remount_read_only();
+  if (!folder.mounted) GTEST_SKIP() << "cannot remount the tmpfs read-only";
+  const auto& c = icosphere_grids();
+  const fs::path package = folder.dir / "sphere.vxp", vdb = folder.dir / "sphere.vdb";
+  std::string message =
+      error_of([&] { write_converted_package(c.svo, package_metadata(c.grids), {}, package); }, ErrorKind::environment);
+  EXPECT_NE(message.find(package.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("Read-only file system"), std::string::npos) << message;
+  message = error_of([&] { write_voxel_vdb(vdb, c.grids); }, ErrorKind::environment);
+  EXPECT_NE(message.find(vdb.string()), std::string::npos) << message;
+  EXPECT_TRUE(listing(folder.dir).empty());
+}
+
+TEST(HostileFiles, PathsWithOddCharactersWorkEndToEndAndErrorsQuoteThemAsTheyAre) {
+  const fs::path dir = scratch_dir() / "odd dir ü 空 $HOME 'q' \"dq\" %s %n \\ \t;|&*?[x]\nline";
+  fs::create_directories(dir);
+  // A mesh, its voxels and its package, each at a path with those characters.
+  const fs::path mesh = dir / "-leading dash ü.obj";
+  {
+    std::ofstream out(mesh);
+    const TriangleSoup soup = box({0, 0, 0}, {1, 2, 3});
+    for (const auto& p : soup.corners) out << "v " << p[0] << " " << p[1] << " " << p[2] << "\n";
+    for (std::size_t t = 0; t < soup.triangle_count(); ++t)
+      out << "f " << 3 * t + 1 << " " << 3 * t + 2 << " " << 3 * t + 3 << "\n";
+  }
+  VoxelizeOptions options;
+  options.level = 5;
+  const VoxelGridSet grids = voxelize(import_mesh(mesh), options, mesh.string());
+  const fs::path vdb = dir / "voxels 空.vdb", package = dir / "package %s ü.vxp";
+  write_voxel_vdb(vdb, grids);
+  const VoxelGridSet back = read_voxel_vdb(vdb);
+  write_converted_package(octree_of(back), package_metadata(back), {}, package);
+  const PackageReader reader(package);
+  EXPECT_GT(verify_package(reader), 0u);
+  EXPECT_EQ(listing(dir).size(), 3u);
+  // A damaged file at such a path: the message carries the path verbatim.
+  auto bytes = read_file(package);
+  const SectionInfo first = PackageReader(package).sections().front();
+  bytes[first.offset + first.stored_size / 2] ^= std::byte{1};
+  write_file(package, bytes);
+  EXPECT_NE(verify_error(package).find(package.string()), std::string::npos);
+  const fs::path missing = dir / "missing\n.obj";
+  EXPECT_NE(error_of([&] { import_mesh(missing); }).find(missing.string()), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vxp::test

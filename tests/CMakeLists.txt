@@ -67,3 +67,5 @@ add_dependencies(batch_tests vxp)
 vxp_add_test(hardening_tests LABEL hardening
   SOURCES hardening/hostile_files_test.cpp hardening/numerical_stress_test.cpp voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import vxp_inspect zstd::libzstd_shared)
+# The fuzz regression inputs (tests/fuzz/regressions) are read from the source tree.
+target_compile_definitions(hardening_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -150,6 +150,123 @@ TEST(HostileFiles, AnOffHeaderClaimingBillionsOfVerticesIsABadInputNotAnAllocati
   EXPECT_NE(message.find(path.string()), std::string::npos) << message;
 }
 
+// Found by fuzz_mesh_openmesh (the input is tests/fuzz/regressions/openmesh/off-face-corner-count-4294967293): the
+// third face's corner count "-3.1-e2" reads as 4294967293 (an unsigned "-3"), and OpenMesh's OFF reader pushed that
+// many corner indices before the importer saw the face: std::bad_alloc. Each count is now checked against the bytes
+// after it (2 a corner in ASCII) before OpenMesh reads the file.
+TEST(HostileFiles, AnOffFaceWhoseCornerCountOutrunsTheFileIsABadInputNamingTheFace) {
+  const auto path = scratch_dir() / "corners.off";
+  std::ofstream(path, std::ios::binary) << "OFF\n8 6 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n"
+                                           "4 0 2 3 1\n4 4 5 7 61 -3.1-e2\n\nv 1e6 7 3\n4 0 4 6 ]\n4!1 3 7 5\n";
+  std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string() + ": face 2: the corner count '-3.1-e2' reads as 4294967293 corners"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("the 37 bytes after it hold at most 18 (2 bytes a corner)"), std::string::npos) << message;
+
+  // 2^32 - 1 corners written as such, and one more than the file could hold.
+  std::ofstream(path, std::ios::binary) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4294967295 0 1 2\n";
+  message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string() + ": face 0: the corner count '4294967295' reads as 4294967295 corners"),
+            std::string::npos)
+      << message;
+  std::ofstream(path, std::ios::binary) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2";
+  message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(": face 0: the corner count '4' reads as 4 corners; the 6 bytes after it hold at most 3"),
+            std::string::npos)
+      << message;
+}
+
+// Four bytes of a binary OFF file: an unsigned integer or a float, little-endian.
+std::string le32(std::uint32_t v) {
+  std::string out;
+  for (int i = 0; i < 4; ++i) out += static_cast<char>((v >> (8 * i)) & 0xff);
+  return out;
+}
+std::string le32(float f) {
+  std::uint32_t v;
+  std::memcpy(&v, &f, 4);
+  return le32(v);
+}
+
+// The same check in binary OFF (4 bytes a corner). OpenMesh reads binary OFF little-endian, whatever the OFF spec
+// says; the header check this branch first had read big-endian and refused every binary OFF OpenMesh can read.
+TEST(HostileFiles, ABinaryOffFaceWhoseCornerCountOutrunsTheFileIsABadInput) {
+  const auto path = scratch_dir() / "corners.off";
+  const std::string head = "OFF BINARY\n" + le32(3u) + le32(1u) + le32(0u);
+  std::string vertices;
+  for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) vertices += le32(c);
+  std::ofstream(path, std::ios::binary) << head + vertices + le32(3u) + le32(0u) + le32(1u) + le32(2u);
+  EXPECT_EQ(import_mesh(path).triangle_count(), 1u);
+
+  std::ofstream(path, std::ios::binary) << head + vertices + le32(0xffffffffu) + le32(0u) + le32(1u) + le32(2u);
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string() + ": face 0: the corner count 4294967295 reads as 4294967295 corners; the 12 "
+                                         "bytes after it hold at most 3 (4 bytes a corner)"),
+            std::string::npos)
+      << message;
+}
+
+// The walk that checks the counts reads what OpenMesh reads: vertex normals (NOFF), colours on vertex and face lines
+// (COFF), texture coordinates (STOFF) import as before.
+TEST(HostileFiles, OffFilesWithNormalsColoursAndTextureCoordinatesStillImport) {
+  const auto path = scratch_dir() / "flavours.off";
+  const std::pair<const char*, const char*> cases[] = {
+      {"NOFF", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n"},
+      {"COFF", "COFF\n3 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2 10 20 30\n"},
+      {"STOFF", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n"},
+      {"a quad, no final newline", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3"},
+  };
+  for (const auto& [name, text] : cases) {
+    SCOPED_TRACE(name);
+    std::ofstream(path, std::ios::binary) << text;
+    EXPECT_GT(import_mesh(path).triangle_count(), 0u);
+  }
+}
+
+// An OFF file that ends before the faces its header counts, or whose face holds something other than a vertex
+// index, was read on by OpenMesh with whatever its stream last held (degenerate faces, quietly). Now bad input.
+TEST(HostileFiles, AnOffFileThatEndsEarlyOrHoldsAStrayTokenIsABadInputNamingTheElement) {
+  const auto path = scratch_dir() / "short.off";
+  std::ofstream(path, std::ios::binary) << "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_NE(error_of([&] {
+              import_mesh(path);
+            }).find(path.string() + ": face 1: expected its corner count, found the end of the file"),
+            std::string::npos);
+  std::ofstream(path, std::ios::binary) << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 x 2\n";
+  EXPECT_NE(error_of([&] {
+              import_mesh(path);
+            }).find(path.string() + ": face 0: corner 1 of 3: expected a vertex index, found 'x'"),
+            std::string::npos);
+  std::ofstream(path, std::ios::binary) << "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(path.string() + ": vertex 1: expected 3 coordinates"),
+            std::string::npos);
+}
+
+// Every input a fuzz target crashed on (tests/fuzz/regressions/openmesh; the first byte picks the format as in
+// fuzz_mesh_openmesh) imports or is a vxp::Error naming the file.
+TEST(HostileFiles, EveryOpenMeshFuzzRegressionInputIsAMeshOrAVxpError) {
+  static const char* const kNames[] = {"input.obj", "input.off", "input.stl", "input.ply"};
+  const fs::path dir = fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/openmesh";
+  int inputs = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().string());
+    const std::vector<std::byte> bytes = read_file(entry.path());
+    ASSERT_FALSE(bytes.empty());
+    const fs::path path = scratch_dir() / kNames[static_cast<unsigned char>(bytes[0]) % 4];
+    write_file(path, std::vector<std::byte>(bytes.begin() + 1, bytes.end()));
+    try {
+      (void)import_mesh(path);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a vxp::Error: " << e.what();
+    }
+    ++inputs;
+  }
+  EXPECT_GT(inputs, 0);
+}
+
 TEST(HostileFiles, APlyHeaderClaimingBillionsOfElementsIsABadInput) {
   const auto path = scratch_dir() / "huge.ply";
   std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"

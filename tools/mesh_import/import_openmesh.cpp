@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -181,47 +182,147 @@ struct QuietOpenMesh {
   }
 };
 
-// OpenMesh's OFF reader loops over the face count of the header even after the file has ended (pushing vertex
-// indices it never reads), so "OFF\n4000000000 4000000000 0" with three vertices hung (found in hardening, issue 8).
-// Checks the header's counts against the file size first: every vertex and face takes at least a byte. Returns
-// the problem, or nothing when the counts fit or the header is not one this can read (OpenMesh then decides).
-std::optional<std::string> off_counts_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
-  std::ifstream in(path, std::ios::binary);
-  std::string token;
-  auto next = [&]() -> bool {
-    while (in >> token) {
-      if (token[0] != '#') return true;
-      std::string rest;
-      std::getline(in, rest);  // a comment runs to the end of its line
-    }
-    return false;
+// What is wrong with an OFF file, and where: an element ("header", "vertex 7", "face 2") and what was expected.
+struct OffProblem {
+  std::string where;
+  std::string what;
+};
+
+// A piece of the file for a message: at most 40 bytes, bytes that are not printable ASCII as '?'.
+std::string quoted(std::string text) {
+  if (text.size() > 40) text = text.substr(0, 40) + "...";
+  for (auto& c : text)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return "'" + text + "'";
+}
+
+// OpenMesh's OFF reader trusts every count in the file. It reserves and loops over the header's vertex and face
+// counts even after the file has ended ("OFF\n4000000000 4000000000 0" with three vertices hung; assimp's
+// invalid/OutOfMemory.off ran out of memory), and it pushes as many corner indices as a face's count says before
+// the importer sees the face: "4 4 5 7 61 -3.1-e2" has a next face whose count "-3" reads as 4294967293 corners,
+// and that ended in bad_alloc (found by fuzz_mesh_openmesh, issue 8). So the file is walked here first, with the
+// same extractions in the same order as OpenMesh 9's read_ascii / read_binary (so this reads each count exactly
+// where OpenMesh will), and every count is checked against the bytes that remain: a vertex or a face takes at least
+// one byte, a corner two in ASCII (a separator and a digit) and four in binary. An element that does not parse
+// where OpenMesh expects it is reported too: past it OpenMesh would read garbage. The walk costs a second parse of
+// the file and a copy of it in memory. Returns nothing when the file is consistent, or when its first line is not one
+// OpenMesh reads
+// ([ST][C][N]OFF [BINARY]; OpenMesh then refuses the file itself).
+std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  // The file is read into memory: tellg on an ifstream costs a system call (50x slower than the parse itself).
+  std::string bytes;
+  {
+    std::ifstream file(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+  file_bytes = std::min<std::uintmax_t>(file_bytes, bytes.size());
+  std::istringstream in(std::move(bytes));
+  std::string first;
+  if (!std::getline(in, first)) return std::nullopt;
+  // The first line as OpenMesh's can_u_read takes it apart. In ASCII, vertex colours and texture coordinates are on
+  // the rest of each vertex line, which OpenMesh reads with getline, and so is a face's colour (C).
+  std::size_t p = 0;
+  const bool texcoord = first.compare(0, 2, "ST") == 0;
+  if (texcoord) p += 2;
+  const bool color = p < first.size() && first[p] == 'C';
+  if (color) ++p;
+  const bool normal = p < first.size() && first[p] == 'N';
+  if (normal) ++p;
+  if (first.size() < p + 3 || first.compare(p, 3, "OFF") != 0) return std::nullopt;  // 4OFF, nOFF: refused
+  const bool binary = first.size() >= p + 10 && first.compare(p + 4, 6, "BINARY") == 0;
+
+  auto left = [&]() -> std::uintmax_t {  // bytes after the read position
+    const std::streamoff at = in.tellg();
+    return at < 0 ? 0 : file_bytes - std::min<std::uintmax_t>(static_cast<std::uintmax_t>(at), file_bytes);
   };
-  if (!next() || token.size() < 3 || token.compare(token.size() - 3, 3, "OFF") != 0) return std::nullopt;
-  const bool dimension = token.find('n') != std::string::npos;  // nOFF: the vertex dimension comes first
-  std::uint64_t counts[2] = {0, 0};
-  if (!next()) return std::nullopt;
-  if (token == "BINARY") {
-    in.ignore(1);  // the newline; then big-endian 32-bit integers
-    unsigned char b[16];
-    const int words = dimension ? 4 : 3;
-    if (!in.read(reinterpret_cast<char*>(b), 4 * words)) return std::nullopt;
-    const unsigned char* c = b + (dimension ? 4 : 0);
-    for (int i = 0; i < 2; ++i)
-      counts[i] = (std::uint64_t(c[4 * i]) << 24) | (c[4 * i + 1] << 16) | (c[4 * i + 2] << 8) | c[4 * i + 3];
+  auto found_at = [&](std::streamoff at) {  // what the file holds at `at`, for a message
+    in.clear();
+    in.seekg(at);
+    std::string token;
+    return in >> token ? quoted(token) : std::string("the end of the file");
+  };
+  auto read_u32 = [&](unsigned int& value) {  // binary: little-endian, as OpenMesh's readValue (not the spec's)
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) return false;
+    value = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<unsigned int>(b[3]) << 24);
+    return true;
+  };
+
+  unsigned int vertices = 0, faces = 0, edges = 0;
+  if (binary) {
+    if (!read_u32(vertices) || !read_u32(faces) || !read_u32(edges))
+      return OffProblem{"header", "the file ends before the vertex, face and edge counts"};
   } else {
-    if (dimension && !next()) return std::nullopt;
-    for (int i = 0; i < 2; ++i) {
-      if (i > 0 && !next()) return std::nullopt;
-      try {
-        counts[i] = std::stoull(token);
-      } catch (const std::exception&) {
-        return std::nullopt;
-      }
+    const std::streamoff at = in.tellg();
+    if (!(in >> vertices >> faces >> edges))
+      return OffProblem{"header", "expected the vertex, face and edge counts (each below 2^32), found " + found_at(at)};
+  }
+  if (vertices > file_bytes || faces > file_bytes - vertices)
+    return OffProblem{"header", "the header claims " + std::to_string(vertices) + " vertices and " +
+                                    std::to_string(faces) + " faces; the file has " + std::to_string(file_bytes) +
+                                    " bytes"};
+
+  // Vertices. ASCII: 3 numbers, 3 more with N, then the rest of the line. Binary: 4-byte values, as OpenMesh reads
+  // them with the options import_openmesh passes (integer colours without alpha): the position, the normal (N),
+  // the colour (C: 3), the texture coordinate (ST: 2).
+  const int numbers = normal ? 6 : 3;
+  const int binary_values = 3 + (normal ? 3 : 0) + (color ? 3 : 0) + (texcoord ? 2 : 0);
+  const std::string expected_vertex =
+      binary ? std::to_string(binary_values) + " 4-byte values"
+             : (normal ? "6 numbers (position and normal)" : "3 coordinates") + std::string(" (numbers a float holds)");
+  for (unsigned int i = 0; i < vertices && !in.eof(); ++i) {
+    const std::streamoff at = in.tellg();
+    bool ok = true;
+    if (binary) {
+      char skip[4 * 11];
+      ok = static_cast<bool>(in.read(skip, 4 * binary_values));
+    } else {
+      float value;
+      for (int k = 0; k < numbers; ++k) in >> value;
+      ok = !in.fail();
+      std::string rest;
+      if (ok) std::getline(in, rest);  // colours, texture coordinates: OpenMesh parses this line apart
+    }
+    if (!ok)
+      return OffProblem{
+          "vertex " + std::to_string(i),
+          "expected " + expected_vertex + ", found " + (binary ? std::string("the end of the file") : found_at(at))};
+  }
+
+  // Faces: a corner count, then that many vertex indices; with C, a colour (the rest of the line in ASCII, 3
+  // 4-byte integers in binary).
+  const std::uintmax_t corner_bytes = binary ? 4 : 2;
+  for (unsigned int f = 0; f < faces; ++f) {
+    const std::string where = "face " + std::to_string(f);
+    const std::streamoff at = in.tellg();
+    unsigned int corners = 0;
+    if (binary ? !read_u32(corners) : !(in >> corners))
+      return OffProblem{
+          where, "expected its corner count, found " + (binary ? std::string("the end of the file") : found_at(at))};
+    const std::uintmax_t after = left(), room = after / corner_bytes;
+    if (corners > room) {
+      const std::string text = binary ? std::to_string(corners) : found_at(at);
+      return OffProblem{where, "the corner count " + text + " reads as " + std::to_string(corners) + " corners; the " +
+                                   std::to_string(after) + " bytes after it hold at most " + std::to_string(room) +
+                                   " (" + std::to_string(corner_bytes) + " bytes a corner)"};
+    }
+    for (unsigned int k = 0; k < corners; ++k) {
+      const std::streamoff corner_at = in.tellg();
+      unsigned int index;
+      if (binary ? !read_u32(index) : !(in >> index))
+        return OffProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
+                                     ": expected a vertex index, found " +
+                                     (binary ? std::string("the end of the file") : found_at(corner_at))};
+    }
+    if (color && binary) {
+      char skip[12];
+      if (!in.read(skip, 12))
+        return OffProblem{where, "expected its colour (3 4-byte integers), found the end of the file"};
+    } else if (color) {
+      std::string rest;
+      std::getline(in, rest);  // OpenMesh parses the colour from the rest of the line
     }
   }
-  if (counts[0] > file_bytes || counts[1] > file_bytes || counts[0] + counts[1] > file_bytes)
-    return "the header claims " + std::to_string(counts[0]) + " vertices and " + std::to_string(counts[1]) +
-           " faces; the file has " + std::to_string(file_bytes) + " bytes";
   return std::nullopt;
 }
 
@@ -299,7 +400,7 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   std::error_code size_error;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   if (extension == ".off" && !size_error)
-    if (auto problem = off_counts_problem(path, file_bytes)) throw_bad_input(path, "header", *problem);
+    if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
   if (extension == ".ply")
     if (auto problem = ply_header_problem(path)) throw_bad_input(path, "header", *problem);
   if (extension == ".obj")

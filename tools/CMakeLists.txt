@@ -10,6 +10,10 @@ target_link_libraries(vxp_inspect PUBLIC vxp_formats vxp_tool_common OpenMeshCor
 # OpenMesh's imported target does not mark its headers as system headers; keep their warnings out.
 target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMeshCore,INTERFACE_INCLUDE_DIRECTORIES>)
 
+# OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour
+# property grows inside our functions (request_vertex_colors + add_vertex; the importer's add_vertex overrides
+# under ASan). Nothing of ours is uninitialized. GCC only: clang does not know the option (the fuzz build).
+set(VXP_OPENMESH_COLOR_FLAGS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized> CACHE INTERNAL "")
 add_subdirectory(mesh_import)
 add_subdirectory(voxelize)
 add_subdirectory(svo)
@@ -35,7 +39,4 @@ target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vx
 target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS vxp)
 
-# OpenMesh's VectorT leaves its components uninitialized by design; GCC 12 reports that when a colour
-# property grows inside our functions (request_vertex_colors + add_vertex). Nothing of ours is uninitialized.
-set(VXP_OPENMESH_COLOR_FLAGS -Wno-maybe-uninitialized CACHE INTERNAL "")
 set_source_files_properties(inspect/inspect.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

@@ -14,3 +14,4 @@ target_link_libraries(vxp_mesh_import
   PRIVATE OpenMeshCore TinyGLTF::TinyGLTF draco::draco vxp_openimageio glm::glm nlohmann_json::nlohmann_json vxp_warnings)
 # OpenMesh's imported target does not mark its headers as system headers; keep their warnings out.
 target_include_directories(vxp_mesh_import SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMeshCore,INTERFACE_INCLUDE_DIRECTORIES>)
+set_source_files_properties(import_openmesh.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

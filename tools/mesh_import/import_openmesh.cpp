@@ -5,10 +5,16 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "tools/mesh_import/import_internal.h"
 #include "vxp/formats/error.h"
@@ -28,10 +34,99 @@ using Mesh = OpenMesh::PolyMesh_ArrayKernelT<ImportTraits>;
 class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
  public:
   // `one_based`: report indices as the file writes them (OBJ counts from 1).
-  CheckingImporter(Mesh& mesh, bool one_based) : ImporterT<Mesh>(mesh), mesh_(mesh), one_based_(one_based) {}
+  CheckingImporter(Mesh& mesh, bool one_based, std::uintmax_t file_bytes)
+      : ImporterT<Mesh>(mesh), mesh_(mesh), one_based_(one_based), file_bytes_(file_bytes) {}
+
+  // Found in hardening (issue 8): OpenMesh's readers trust the counts of a header. "OFF\n353535235358 6 0"
+  // (assimp's invalid/OutOfMemory.off) made the OFF reader reserve and then add vertices past the end of the file
+  // until memory ran out. Every vertex and face takes at least a byte of the file, so neither the reservation nor
+  // the elements added may exceed the file's size; past it the read stops (TooManyElements) as bad input.
+  struct TooManyElements {};
+  void reserve(unsigned int nV, unsigned int nE, unsigned int nF) override {
+    auto cap = [&](unsigned int n) { return static_cast<unsigned int>(std::min<std::uintmax_t>(n, file_bytes_)); };
+    ImporterT<Mesh>::reserve(cap(nV), cap(nE), cap(nF));
+  }
+  OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3f& p) override {
+    return count_vertex(), ImporterT::add_vertex(p);
+  }
+  OpenMesh::VertexHandle add_vertex(const OpenMesh::Vec3d& p) override {
+    return count_vertex(), ImporterT::add_vertex(p);
+  }
+  OpenMesh::VertexHandle add_vertex() override { return count_vertex(), ImporterT::add_vertex(); }
+  bool too_many_elements() const { return too_many_; }
+
+  // Found by fuzz_mesh_openmesh (issue 8): OpenMesh's OBJ reader passes handle -1 for a corner it could not parse
+  // ("f 5/1/1 6/2/1 \xb8 8/3/1") and for a face the importer refused, and ImporterT writes the property at index
+  // -1 (heap out of bounds). Attributes of an element that does not exist are dropped here.
+  bool valid(OpenMesh::VertexHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_vertices(); }
+  bool valid(OpenMesh::FaceHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_faces(); }
+  bool valid(OpenMesh::HalfedgeHandle h) const { return h.idx() >= 0 && std::size_t(h.idx()) < mesh_.n_halfedges(); }
+  void set_normal(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_normal(OpenMesh::VertexHandle h, const OpenMesh::Vec3d& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec3uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec4uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::VertexHandle h, const OpenMesh::Vec4f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_texcoord(OpenMesh::VertexHandle h, const OpenMesh::Vec2f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::VertexHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::HalfedgeHandle h, const OpenMesh::Vec2f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void set_texcoord(OpenMesh::HalfedgeHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_texcoord(h, x);
+  }
+  void add_face_texcoords(OpenMesh::FaceHandle f, OpenMesh::VertexHandle v,
+                          const std::vector<OpenMesh::Vec2f>& x) override {
+    if (valid(f) && valid(v)) ImporterT<Mesh>::add_face_texcoords(f, v, x);
+  }
+  void add_face_texcoords(OpenMesh::FaceHandle f, OpenMesh::VertexHandle v,
+                          const std::vector<OpenMesh::Vec3f>& x) override {
+    if (valid(f) && valid(v)) ImporterT<Mesh>::add_face_texcoords(f, v, x);
+  }
+  void set_face_texindex(OpenMesh::FaceHandle f, int id) override {
+    if (valid(f)) ImporterT<Mesh>::set_face_texindex(f, id);
+  }
+  void set_normal(OpenMesh::FaceHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_normal(OpenMesh::FaceHandle h, const OpenMesh::Vec3d& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_normal(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec3uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec4uc& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec3f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
+  void set_color(OpenMesh::FaceHandle h, const OpenMesh::Vec4f& x) override {
+    if (valid(h)) ImporterT<Mesh>::set_color(h, x);
+  }
 
   OpenMesh::FaceHandle add_face(const VHandles& indices) override {
     const std::uint64_t face = faces_seen_++;
+    if (faces_seen_ > file_bytes_) {
+      too_many_ = true;
+      throw TooManyElements{};
+    }
     for (const auto& vh : indices) {
       if (!bad_index_ && (vh.idx() < 0 || static_cast<std::size_t>(vh.idx()) >= mesh_.n_vertices())) {
         std::ostringstream what;
@@ -52,14 +147,25 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
   }
 
   const std::optional<std::string>& bad_index() const { return bad_index_; }
+  std::uintmax_t file_bytes() const { return file_bytes_; }
   std::uint64_t degenerate() const { return degenerate_; }
 
  private:
   Mesh& mesh_;
   bool one_based_;
+  std::uintmax_t file_bytes_;
   std::uint64_t faces_seen_ = 0;
   std::uint64_t degenerate_ = 0;
+  std::uint64_t vertices_seen_ = 0;
+  bool too_many_ = false;
   std::optional<std::string> bad_index_;
+
+  void count_vertex() {
+    if (++vertices_seen_ > file_bytes_) {
+      too_many_ = true;
+      throw TooManyElements{};
+    }
+  }
 };
 
 // Keeps OpenMesh's reader chatter (omerr/omlog) off stderr while a file is read.
@@ -76,6 +182,208 @@ struct QuietOpenMesh {
   }
 };
 
+// What is wrong with an OFF file, and where: an element ("header", "vertex 7", "face 2") and what was expected.
+struct OffProblem {
+  std::string where;
+  std::string what;
+};
+
+// A piece of the file for a message: at most 40 bytes, bytes that are not printable ASCII as '?'.
+std::string quoted(std::string text) {
+  if (text.size() > 40) text = text.substr(0, 40) + "...";
+  for (auto& c : text)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return "'" + text + "'";
+}
+
+// OpenMesh's OFF reader trusts every count in the file. It reserves and loops over the header's vertex and face
+// counts even after the file has ended ("OFF\n4000000000 4000000000 0" with three vertices hung; assimp's
+// invalid/OutOfMemory.off ran out of memory), and it pushes as many corner indices as a face's count says before
+// the importer sees the face: "4 4 5 7 61 -3.1-e2" has a next face whose count "-3" reads as 4294967293 corners,
+// and that ended in bad_alloc (found by fuzz_mesh_openmesh, issue 8). So the file is walked here first, with the
+// same extractions in the same order as OpenMesh 9's read_ascii / read_binary (so this reads each count exactly
+// where OpenMesh will), and every count is checked against the bytes that remain: a vertex or a face takes at least
+// one byte, a corner two in ASCII (a separator and a digit) and four in binary. An element that does not parse
+// where OpenMesh expects it is reported too: past it OpenMesh would read garbage. The walk costs a second parse of
+// the file and a copy of it in memory. Returns nothing when the file is consistent, or when its first line is not one
+// OpenMesh reads
+// ([ST][C][N]OFF [BINARY]; OpenMesh then refuses the file itself).
+std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+  // The file is read into memory: tellg on an ifstream costs a system call (50x slower than the parse itself).
+  std::string bytes;
+  {
+    std::ifstream file(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+  file_bytes = std::min<std::uintmax_t>(file_bytes, bytes.size());
+  std::istringstream in(std::move(bytes));
+  std::string first;
+  if (!std::getline(in, first)) return std::nullopt;
+  // The first line as OpenMesh's can_u_read takes it apart. In ASCII, vertex colours and texture coordinates are on
+  // the rest of each vertex line, which OpenMesh reads with getline, and so is a face's colour (C).
+  std::size_t p = 0;
+  const bool texcoord = first.compare(0, 2, "ST") == 0;
+  if (texcoord) p += 2;
+  const bool color = p < first.size() && first[p] == 'C';
+  if (color) ++p;
+  const bool normal = p < first.size() && first[p] == 'N';
+  if (normal) ++p;
+  if (first.size() < p + 3 || first.compare(p, 3, "OFF") != 0) return std::nullopt;  // 4OFF, nOFF: refused
+  const bool binary = first.size() >= p + 10 && first.compare(p + 4, 6, "BINARY") == 0;
+
+  auto left = [&]() -> std::uintmax_t {  // bytes after the read position
+    const std::streamoff at = in.tellg();
+    return at < 0 ? 0 : file_bytes - std::min<std::uintmax_t>(static_cast<std::uintmax_t>(at), file_bytes);
+  };
+  auto found_at = [&](std::streamoff at) {  // what the file holds at `at`, for a message
+    in.clear();
+    in.seekg(at);
+    std::string token;
+    return in >> token ? quoted(token) : std::string("the end of the file");
+  };
+  auto read_u32 = [&](unsigned int& value) {  // binary: little-endian, as OpenMesh's readValue (not the spec's)
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) return false;
+    value = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<unsigned int>(b[3]) << 24);
+    return true;
+  };
+
+  unsigned int vertices = 0, faces = 0, edges = 0;
+  if (binary) {
+    if (!read_u32(vertices) || !read_u32(faces) || !read_u32(edges))
+      return OffProblem{"header", "the file ends before the vertex, face and edge counts"};
+  } else {
+    const std::streamoff at = in.tellg();
+    if (!(in >> vertices >> faces >> edges))
+      return OffProblem{"header", "expected the vertex, face and edge counts (each below 2^32), found " + found_at(at)};
+  }
+  if (vertices > file_bytes || faces > file_bytes - vertices)
+    return OffProblem{"header", "the header claims " + std::to_string(vertices) + " vertices and " +
+                                    std::to_string(faces) + " faces; the file has " + std::to_string(file_bytes) +
+                                    " bytes"};
+
+  // Vertices. ASCII: 3 numbers, 3 more with N, then the rest of the line. Binary: 4-byte values, as OpenMesh reads
+  // them with the options import_openmesh passes (integer colours without alpha): the position, the normal (N),
+  // the colour (C: 3), the texture coordinate (ST: 2).
+  const int numbers = normal ? 6 : 3;
+  const int binary_values = 3 + (normal ? 3 : 0) + (color ? 3 : 0) + (texcoord ? 2 : 0);
+  const std::string expected_vertex =
+      binary ? std::to_string(binary_values) + " 4-byte values"
+             : (normal ? "6 numbers (position and normal)" : "3 coordinates") + std::string(" (numbers a float holds)");
+  for (unsigned int i = 0; i < vertices && !in.eof(); ++i) {
+    const std::streamoff at = in.tellg();
+    bool ok = true;
+    if (binary) {
+      char skip[4 * 11];
+      ok = static_cast<bool>(in.read(skip, 4 * binary_values));
+    } else {
+      float value;
+      for (int k = 0; k < numbers; ++k) in >> value;
+      ok = !in.fail();
+      std::string rest;
+      if (ok) std::getline(in, rest);  // colours, texture coordinates: OpenMesh parses this line apart
+    }
+    if (!ok)
+      return OffProblem{
+          "vertex " + std::to_string(i),
+          "expected " + expected_vertex + ", found " + (binary ? std::string("the end of the file") : found_at(at))};
+  }
+
+  // Faces: a corner count, then that many vertex indices; with C, a colour (the rest of the line in ASCII, 3
+  // 4-byte integers in binary).
+  const std::uintmax_t corner_bytes = binary ? 4 : 2;
+  for (unsigned int f = 0; f < faces; ++f) {
+    const std::string where = "face " + std::to_string(f);
+    const std::streamoff at = in.tellg();
+    unsigned int corners = 0;
+    if (binary ? !read_u32(corners) : !(in >> corners))
+      return OffProblem{
+          where, "expected its corner count, found " + (binary ? std::string("the end of the file") : found_at(at))};
+    const std::uintmax_t after = left(), room = after / corner_bytes;
+    if (corners > room) {
+      const std::string text = binary ? std::to_string(corners) : found_at(at);
+      return OffProblem{where, "the corner count " + text + " reads as " + std::to_string(corners) + " corners; the " +
+                                   std::to_string(after) + " bytes after it hold at most " + std::to_string(room) +
+                                   " (" + std::to_string(corner_bytes) + " bytes a corner)"};
+    }
+    for (unsigned int k = 0; k < corners; ++k) {
+      const std::streamoff corner_at = in.tellg();
+      unsigned int index;
+      if (binary ? !read_u32(index) : !(in >> index))
+        return OffProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
+                                     ": expected a vertex index, found " +
+                                     (binary ? std::string("the end of the file") : found_at(corner_at))};
+    }
+    if (color && binary) {
+      char skip[12];
+      if (!in.read(skip, 12))
+        return OffProblem{where, "expected its colour (3 4-byte integers), found the end of the file"};
+    } else if (color) {
+      std::string rest;
+      std::getline(in, rest);  // OpenMesh parses the colour from the rest of the line
+    }
+  }
+  return std::nullopt;
+}
+
+// OpenMesh's PLY header parser loops forever on headers it does not expect: no "end_header" line, or a garbled
+// "format" line (both found by fuzz_mesh_openmesh, issue 8). The header is checked against the PLY grammar
+// here first: format, comment, obj_info, element NAME COUNT, property TYPE NAME, property list TYPE TYPE NAME,
+// end_header. Returns the problem, or nothing for a well-formed header (or a file that is not PLY).
+std::optional<std::string> ply_header_problem(const std::filesystem::path& path) {
+  static const std::set<std::string> types = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                              "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                              "int32", "uint32", "float32", "float64"};
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return std::nullopt;
+  bool seen_element = false;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    const std::string where = "line " + std::to_string(number) + ": ";
+    if (w.empty()) return where + "empty header line";
+    const std::string& key = w[0];
+    if (key == "end_header") return std::nullopt;
+    if (key == "comment" || key == "obj_info") continue;
+    bool ok = false;
+    // A property before any element crashed OpenMesh's header parser (SEGV, found by fuzz_mesh_openmesh); the
+    // format line comes first.
+    if (number == 2 && key != "format") return where + "the PLY header must start with its format line";
+    if (key == "property" && !seen_element) return where + "a property before any element";
+    seen_element |= key == "element";
+    if (key == "format")
+      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+    else if (key == "element")
+      ok = w.size() == 3 && w[2].find_first_not_of("0123456789") == std::string::npos && w[2].size() <= 19;
+    else if (key == "property")
+      ok = (w.size() == 3 && types.count(w[1])) ||
+           (w.size() == 5 && w[1] == "list" && types.count(w[2]) && types.count(w[3]));
+    if (!ok) return where + "not a PLY header line: '" + line.substr(0, 80) + "'";
+  }
+  return "the PLY header has no end_header line";
+}
+
+// OpenMesh's OBJ reader aborts the process (assert(!vhandles.empty()), Debian builds it with assertions) on a face
+// whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
+// corner of a face line must start with its vertex index. Returns the first offending line, or nothing.
+std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::uint64_t number = 1; std::getline(in, line); ++number) {
+    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream corners(line.substr(2));
+    for (std::string corner; corners >> corner;) {
+      const char c = corner[0];
+      if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+'))
+        return "line " + std::to_string(number) + ": face corner '" + corner.substr(0, 40) + "' has no vertex index";
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOptions& options) {
@@ -89,12 +397,28 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
       OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceColor;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  CheckingImporter importer(mesh, extension == ".obj");
+  std::error_code size_error;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  if (extension == ".off" && !size_error)
+    if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
+  if (extension == ".ply")
+    if (auto problem = ply_header_problem(path)) throw_bad_input(path, "header", *problem);
+  if (extension == ".obj")
+    if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
+  CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
   bool ok = false;
   {
     QuietOpenMesh quiet;
-    ok = OpenMesh::IO::IOManager().read(path.string(), importer, read_options);
+    try {
+      ok = OpenMesh::IO::IOManager().read(path.string(), importer, read_options);
+    } catch (const CheckingImporter::TooManyElements&) {
+      ok = false;
+    }
   }
+  if (importer.too_many_elements())
+    throw_bad_input(path, "",
+                    "the header claims more vertices or faces than the file's " +
+                        std::to_string(importer.file_bytes()) + " bytes can hold");
   if (importer.bad_index()) throw_bad_input(path, "", *importer.bad_index());
   if (!ok) throw_bad_input(path, "", "OpenMesh cannot parse the file");
 

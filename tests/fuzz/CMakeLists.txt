@@ -25,3 +25,7 @@ target_link_libraries(fuzz_mesh_gltf PRIVATE vxp_mesh_import nlohmann_json::nloh
 add_executable(fuzz_seed_packages write_seed_packages.cpp ${PROJECT_SOURCE_DIR}/tests/support/test_support.cpp)
 target_include_directories(fuzz_seed_packages PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(fuzz_seed_packages PRIVATE vxp_formats GTest::gtest)
+
+# The scene file parser (tools/render/scene_file.h); seeds in tests/fuzz/seeds/scene.
+vxp_add_fuzzer(fuzz_scene_file fuzz_scene_file.cpp)
+target_link_libraries(fuzz_scene_file PRIVATE vxp_render_tools)

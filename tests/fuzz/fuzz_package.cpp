@@ -8,6 +8,7 @@
 #include "fuzz_support.h"
 #include "tools/inspect/inspect.h"
 #include "vxp/formats/codec.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/package_layout.h"
 #include "vxp/formats/package_reader.h"
@@ -92,6 +93,9 @@ void read_as_inspect_does(const std::vector<std::byte>& bytes) {
           const LookupPages lookup(reader, s.level);
           for (const auto& e : lookup.entries()) (void)lookup.read_page(e);
         });
+      // The lod_points codec (occupancy code, delta byte planes) as the runtime decodes a level.
+      if (s.known && s.kind == pkg::SectionKind::lod_points)
+        fuzz::expect_only_vxp_errors("fuzz_package", [&] { (void)read_lod_points(reader, s.level); });
     }
   });
 }

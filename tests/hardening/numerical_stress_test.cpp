@@ -32,6 +32,7 @@
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
+#include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/runtime/camera.h"
@@ -85,9 +86,7 @@ struct ReferenceObject {
     n = 1 << level;
     cell = grid.voxel_size * std::ldexp(1.0, static_cast<int>(grid.finest_level - level));
     occupied.assign(std::size_t(n) * n * n, 0);
-    const SectionInfo* s = reader.find(pkg::SectionKind::lod_points, level);
-    const auto raw = reader.read(*s);
-    for (const auto& p : point_records(raw, s->item_count, "reference")) occupied[index(p.x, p.y, p.z)] = 1;
+    for (const auto& p : read_lod_points(reader, level)) occupied[index(p.x, p.y, p.z)] = 1;
     inverse = glm::inverse(placement);
   }
   std::size_t index(int x, int y, int z) const { return (std::size_t(z) * n + y) * n + x; }

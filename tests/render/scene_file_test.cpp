@@ -100,6 +100,8 @@ TEST(SceneFile, MovingInstancesAndCameraPathsFollowTheirFormulas) {
 
 TEST(SceneFile, BadFilesNameTheFileTheLocationAndWhatWasExpected) {
   expect_error("{\"vxp_scene\": 1, ", "", "not valid JSON");
+  // Found by fuzz_scene_file: a number beyond a double is nlohmann's out_of_range, not a parse_error.
+  expect_error(with("[]", R"(, "ambient": 1e999999999999)"), "", "not valid JSON");
   expect_error(R"({"vxp_scene": 2, "instances": []})", "vxp_scene", "expected 1");
   expect_error(R"({"instances": []})", "the top level", "missing \"vxp_scene\"");
   expect_error(with("[]", R"(, "lightz": [])"), "the top level", "unknown key \"lightz\"");

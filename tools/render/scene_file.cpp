@@ -213,7 +213,7 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number beyond a double
     r.fail("", std::string("not valid JSON: ") + e.what());
   }
   r.only(root, "the top level",

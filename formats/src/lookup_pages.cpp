@@ -134,6 +134,11 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
   const auto fail = [&](const std::string& what) { throw_bad_input(reader.path(), dir->label(), what); };
   if (raw.size() < sizeof header_) fail("shorter than its 32-byte header");
   std::memcpy(&header_, raw.data(), sizeof header_);
+  for (int a = 0; a < 3; ++a)
+    if (header_.page_size[a] == 0)
+      fail(std::string("page size 0 along ") + "xyz"[a] + " (" + std::to_string(header_.page_size[0]) + "x" +
+           std::to_string(header_.page_size[1]) + "x" + std::to_string(header_.page_size[2]) +
+           "): every edge must be a power of two");
   if (!is_morton_run_page({header_.page_size[0], header_.page_size[1], header_.page_size[2]}))
     fail("page size " + std::to_string(header_.page_size[0]) + "x" + std::to_string(header_.page_size[1]) + "x" +
          std::to_string(header_.page_size[2]) + " is not one Morton run (n x n x n, 2n x n x n or 2n x 2n x n)");

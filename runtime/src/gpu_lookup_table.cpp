@@ -29,7 +29,8 @@ void use_nearest(GLuint texture) {
 // Bricks fill the pool along x, then y, then z, each axis at most the driver's 3D texture size.
 void pool_shape(std::uint64_t slots, const std::uint32_t page[3], GLint max_3d, std::uint32_t bricks[3]) {
   bricks[0] = static_cast<std::uint32_t>(std::clamp<std::uint64_t>(slots, 1, max_3d / page[0]));
-  bricks[1] = static_cast<std::uint32_t>(std::clamp<std::uint64_t>((slots + bricks[0] - 1) / bricks[0], 1, max_3d / page[1]));
+  bricks[1] =
+      static_cast<std::uint32_t>(std::clamp<std::uint64_t>((slots + bricks[0] - 1) / bricks[0], 1, max_3d / page[1]));
   const std::uint64_t layer = std::uint64_t(bricks[0]) * bricks[1];
   bricks[2] = static_cast<std::uint32_t>(std::max<std::uint64_t>(1, (slots + layer - 1) / layer));
 }
@@ -89,7 +90,8 @@ std::uint64_t GpuLookupTable::planned_gpu_bytes(const DecodedLookup& decoded) {
     blocks *= page[a] >> std::min<std::uint32_t>(std::countr_zero(kBlockEdge), std::countr_zero(page[a]));
   }
   const std::uint64_t slots = decoded.entries.size();
-  const std::uint64_t occupancy = std::max<std::uint64_t>(slots, 1) * ((blocks + 31) / 32 + (cells_per_page + 31) / 32) * 4;
+  const std::uint64_t occupancy =
+      std::max<std::uint64_t>(slots, 1) * ((blocks + 31) / 32 + (cells_per_page + 31) / 32) * 4;
   std::uint32_t bricks[3];
   pool_shape(slots, page, gl_integer(GL_MAX_3D_TEXTURE_SIZE), bricks);
   return table + occupancy + std::uint64_t(bricks[0]) * bricks[1] * bricks[2] * cells_per_page * 4;

@@ -16,7 +16,8 @@ constexpr std::size_t kMaxDecoding = 2;
 
 // What a decoded level will take on the GPU, planned before it is uploaded (the upload measures it again).
 std::uint64_t planned_bytes(const DecodedPoints& points, const DecodedLookup* lookup) {
-  return std::max<std::uint64_t>(points.records.size() * sizeof(PointRecord), 20) + (lookup ? GpuLookupTable::planned_gpu_bytes(*lookup) : 0);
+  return std::max<std::uint64_t>(points.records.size() * sizeof(PointRecord), 20) +
+         (lookup ? GpuLookupTable::planned_gpu_bytes(*lookup) : 0);
 }
 
 }  // namespace
@@ -68,8 +69,8 @@ void LevelStreamer::load_now(const Key& key, bool pinned) {
   if (lookups_) decoded.lookup = decode_lookup(key.first->reader(), key.second);
   const std::uint64_t bytes = planned_bytes(decoded.points, lookups_ ? &decoded.lookup : nullptr);
   if (!make_room(bytes, -1.0))
-    throw Error(ErrorKind::usage, "--gpu-budget " + std::to_string(budget_ >> 20) + " MB: " +
-                                      key.first->reader().path().string() + ": its coarsest level (" +
+    throw Error(ErrorKind::usage, "--gpu-budget " + std::to_string(budget_ >> 20) +
+                                      " MB: " + key.first->reader().path().string() + ": its coarsest level (" +
                                       std::to_string(key.second) + ", about " + std::to_string((bytes >> 20) + 1) +
                                       " MB) does not fit beside the other packages' coarsest levels");
   upload(key, decoded, pinned);

@@ -5,10 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <optional>
+#include <cstdio>
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/trigonometric.hpp>
+#include <optional>
 
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_check.h"
@@ -187,7 +188,8 @@ struct Renderer::Targets {
     check_gl("render targets");
   }
   ~Targets() {
-    const GLuint textures[] = {albedo, position, normal, object, smoothed, depth_stencil, colour, entry, world, prepass_depth};
+    const GLuint textures[] = {albedo,        position, normal, object, smoothed,
+                               depth_stencil, colour,   entry,  world,  prepass_depth};
     glDeleteTextures(std::size(textures), textures);
     const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
     glDeleteFramebuffers(std::size(fbos), fbos);
@@ -300,11 +302,11 @@ struct Renderer::InstancePass {
   const VoxelInstance* instance;
   ObjectMatrices m;
   std::uint32_t level;
-  glm::ivec4 rect;      // screen_rect
-  double distance;      // eye to the instance's grid bounds (0 inside)
-  bool back_faces;      // the eye may be inside the proxy or the near plane cut it: draw its back faces
-  bool mirrored;        // the model flips handedness: front faces wind clockwise
-  unsigned query = 0;   // occlusion query over the proxy pre-pass (stats only)
+  glm::ivec4 rect;     // screen_rect
+  double distance;     // eye to the instance's grid bounds (0 inside)
+  bool back_faces;     // the eye may be inside the proxy or the near plane cut it: draw its back faces
+  bool mirrored;       // the model flips handedness: front faces wind clockwise
+  unsigned query = 0;  // occlusion query over the proxy pre-pass (stats only)
 };
 
 std::vector<Renderer::InstancePass> Renderer::plan_instances(const Scene& scene, const Camera& camera,
@@ -400,6 +402,7 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   }
 
   // Voxel instances nearest first, so that each one's proxy pre-pass is tested against what lies in front.
+  counted_lookups_.clear();
   const bool streaming = settings_.gpu_budget_bytes > 0 && settings_.mode != RenderMode::mesh;
   if (streaming && !streamer_)
     streamer_ = std::make_unique<LevelStreamer>(settings_.gpu_budget_bytes, settings_.upload_bytes_per_frame,
@@ -453,9 +456,11 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
     const int lights = static_cast<int>(std::min<std::size_t>(settings_.lights.size(), kMaxLights));
     glUniform1i(p.uniform("light_count"), lights);
     for (int i = 0; i < lights; ++i) {
-      const std::string at = "[" + std::to_string(i) + "]";
-      set_uniform(p, ("light_direction" + at).c_str(), glm::normalize(settings_.lights[i].direction));
-      set_uniform(p, ("light_colour" + at).c_str(), settings_.lights[i].colour);
+      char direction[32], colour[32];
+      std::snprintf(direction, sizeof direction, "light_direction[%d]", i);
+      std::snprintf(colour, sizeof colour, "light_colour[%d]", i);
+      set_uniform(p, direction, glm::normalize(settings_.lights[i].direction));
+      set_uniform(p, colour, settings_.lights[i].colour);
     }
     set_uniform(p, "ambient", settings_.ambient);
     glUniform1i(p.uniform("blinn_phong"), settings_.blinn_phong);
@@ -541,7 +546,11 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
   if (settings_.mode == RenderMode::ssbvb) {
     const GpuLookupTable& lookup = object.lookup(level, settings_.lookup);
     const GpuProxy& proxy = object.proxy();
-    stats.pages_resident += lookup.pages_resident();
+    // Each lookup table once, however many instances draw it.
+    if (std::find(counted_lookups_.begin(), counted_lookups_.end(), &lookup) == counted_lookups_.end()) {
+      counted_lookups_.push_back(&lookup);
+      stats.pages_resident += lookup.pages_resident();
+    }
 
     begin_pass("proxy");
     glBindFramebuffer(GL_FRAMEBUFFER, t.prepass_fbo);

@@ -121,7 +121,8 @@ void VoxelObject::install_lookup(std::uint32_t level, LookupBackend backend, std
 
 void VoxelObject::evict_level(std::uint32_t level) {
   points_.erase(level);
-  for (auto it = lookups_.begin(); it != lookups_.end();) it = it->first.first == level ? lookups_.erase(it) : std::next(it);
+  for (auto it = lookups_.begin(); it != lookups_.end();)
+    it = it->first.first == level ? lookups_.erase(it) : std::next(it);
 }
 
 std::map<std::string, std::uint64_t> VoxelObject::gpu_bytes() const {

@@ -58,7 +58,8 @@ std::size_t count_id(const FrameImages& f, std::uint32_t id) {
 
 int max_colour_difference(const FrameImages& a, const FrameImages& b) {
   int worst = 0;
-  for (std::size_t i = 0; i < a.colour.size(); ++i) worst = std::max(worst, std::abs(int(a.colour[i]) - int(b.colour[i])));
+  for (std::size_t i = 0; i < a.colour.size(); ++i)
+    worst = std::max(worst, std::abs(int(a.colour[i]) - int(b.colour[i])));
   return worst;
 }
 
@@ -81,7 +82,8 @@ TEST(Instances, MatchTheirTrianglesWhereverTheyArePlaced) {
                                     glm::rotate(at(0, 0, -2.2, 1.5), 0.7, glm::dvec3(0.3, 1, 0.2))};
   const glm::vec3 tint(1.0f, 0.5f, 0.25f);
   Scene voxels;
-  for (std::uint32_t i = 0; i < 3; ++i) voxels.voxels.push_back(instance_of(object, placements[i], 10 + i, i == 2 ? tint : glm::vec3(1)));
+  for (std::uint32_t i = 0; i < 3; ++i)
+    voxels.voxels.push_back(instance_of(object, placements[i], 10 + i, i == 2 ? tint : glm::vec3(1)));
   const MeshData triangles = reference_mesh_of(test::icosphere({0, 0, 0}, 1.0, 5));
   std::vector<std::unique_ptr<MeshObject>> meshes;
   Scene reference;
@@ -142,7 +144,7 @@ TEST(Instances, OutsideTheFrustumCostNothing) {
   Scene crowded = alone;
   for (int i = 0; i < 40; ++i) {
     crowded.voxels.push_back(instance_of(object, at(-3 + 0.15 * i, 0, 9), 100 + i));  // behind the eye
-    crowded.voxels.push_back(instance_of(object, at(40 + i, 0, 0), 200 + i));          // far to the right
+    crowded.voxels.push_back(instance_of(object, at(40 + i, 0, 0), 200 + i));         // far to the right
   }
   const Frame one = render(alone, settings, camera);
   const Frame many = render(crowded, settings, camera);
@@ -218,7 +220,8 @@ TEST(Instances, FourThousandNinetySixInstancesRender) {
   GlContext context;
   VoxelObject object(package);
   Scene grid;
-  for (int i = 0; i < 4096; ++i) grid.voxels.push_back(instance_of(object, at((i % 64 - 31.5) * 2.4, 0, (i / 64 - 31.5) * 2.4), i));
+  for (int i = 0; i < 4096; ++i)
+    grid.voxels.push_back(instance_of(object, at((i % 64 - 31.5) * 2.4, 0, (i / 64 - 31.5) * 2.4), i));
   const Camera camera = looking_at({0, 45, 120}, {0, 0, 0});
   RenderSettings settings = test::test_settings(192, RenderMode::ssbvb);
   settings.height = 108;
@@ -247,7 +250,7 @@ TEST(MixedScene, OcclusionBetweenTrianglesAndVoxelsIsRightBothWays) {
   GlContext context;
   VoxelObject object(package);
   const TriangleSoup box_soup = test::box({-0.5, -1.6, -0.3}, {0.5, 1.6, 0.3});
-  const MeshObject box_front(reference_mesh_of(box_soup), at(-0.6, 0, 1.2));  // in front of the sphere's left
+  const MeshObject box_front(reference_mesh_of(box_soup), at(-0.6, 0, 1.2));   // in front of the sphere's left
   const MeshObject box_behind(reference_mesh_of(box_soup), at(0.9, 0, -1.2));  // behind its right
   Scene mixed;
   mixed.voxels.push_back(instance_of(object, at(0, 0, 0), 7));

@@ -45,12 +45,12 @@ glm::dvec3 apply(const glm::dmat4& m, glm::dvec3 p) { return glm::dvec3(m * glm:
 }  // namespace
 
 TEST(SceneFile, ReadsPackagesInstancesLightsAndCameras) {
-  const SceneDescription s = parse_scene(
-      with(R"([{"package": "bunny", "id": 5, "translate": [1, 2, 3], "scale": 2, "tint": [1, 0.5, 0.25]},
+  const SceneDescription s =
+      parse_scene(with(R"([{"package": "bunny", "id": 5, "translate": [1, 2, 3], "scale": 2, "tint": [1, 0.5, 0.25]},
                 {"package": "dragon", "rotate": [0, 90, 0]}])",
-           R"(, "lights": [{"direction": [0, 2, 0], "colour": [0.5, 0.5, 0.5]}], "ambient": 0.1,
+                       R"(, "lights": [{"direction": [0, 2, 0], "colour": [0.5, 0.5, 0.5]}], "ambient": 0.1,
               "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 30})"),
-      kFile);
+                  kFile);
   ASSERT_EQ(s.packages.size(), 2u);
   // Packages in name order (JSON objects are unordered): bunny, then dragon.
   EXPECT_EQ(s.packages[0].path, std::filesystem::path("/scenes/models/bunny.vxp"));
@@ -77,13 +77,13 @@ TEST(SceneFile, ReadsPackagesInstancesLightsAndCameras) {
 }
 
 TEST(SceneFile, MovingInstancesAndCameraPathsFollowTheirFormulas) {
-  const SceneDescription s = parse_scene(
-      with(R"([{"package": "bunny", "translate": [10, 0, 0], "velocity": [0, 0, -0.5],
+  const SceneDescription s =
+      parse_scene(with(R"([{"package": "bunny", "translate": [10, 0, 0], "velocity": [0, 0, -0.5],
                  "spin": {"axis": [0, 1, 0], "degrees_per_frame": 30, "centre": [1, 0, 0]}}])",
-           R"(, "camera_path": {"frames": 5, "keys": [{"eye": [0, 0, 4], "target": [0, 0, 0]},
+                       R"(, "camera_path": {"frames": 5, "keys": [{"eye": [0, 0, 4], "target": [0, 0, 0]},
                                                      {"eye": [4, 0, 0], "target": [0, 0, 0]},
                                                      {"eye": [0, 4, 0.001], "target": [0, 0, 0], "fov": 60}]})"),
-      kFile);
+                  kFile);
   const ScenePlacement& p = s.instances[0].placement;
   EXPECT_TRUE(p.dynamic());
   // Frame 3: the spin turned 90 degrees about the vertical axis through (1,0,0); then translated by
@@ -106,14 +106,16 @@ TEST(SceneFile, BadFilesNameTheFileTheLocationAndWhatWasExpected) {
   expect_error(R"({"instances": []})", "the top level", "missing \"vxp_scene\"");
   expect_error(with("[]", R"(, "lightz": [])"), "the top level", "unknown key \"lightz\"");
   expect_error(with("[]"), "instances", "nothing to draw");
-  expect_error(with(R"([{"package": "bunyn"}])"), "instances[0].package", "'bunyn' is not one of the packages (bunny, dragon)");
+  expect_error(with(R"([{"package": "bunyn"}])"), "instances[0].package",
+               "'bunyn' is not one of the packages (bunny, dragon)");
   expect_error(with(R"([{"package": "bunny"}, {"package": 3}])"), "instances[1].package", "expected a string");
   expect_error(with(R"([{"package": "bunny", "translate": [1, 2]}])"), "instances[0].translate", "3 numbers");
-  expect_error(with(R"([{"package": "bunny", "translate": [1, "x", 2]}])"), "instances[0].translate[1]", "expected a number");
+  expect_error(with(R"([{"package": "bunny", "translate": [1, "x", 2]}])"), "instances[0].translate[1]",
+               "expected a number");
   expect_error(with(R"([{"package": "bunny", "scale": 0}])"), "instances[0].scale", "flattens");
   expect_error(with(R"([{"package": "bunny", "matrix": [1, 0, 0]}])"), "instances[0].matrix", "16 numbers");
-  expect_error(with(R"([{"package": "bunny", "matrix": [0,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}])"),
-               "instances[0].matrix", "singular");
+  expect_error(with(R"([{"package": "bunny", "matrix": [0,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}])"), "instances[0].matrix",
+               "singular");
   expect_error(with(R"([{"package": "bunny", "matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "scale": 2}])"),
                "instances[0]", "not both");
   expect_error(with(R"([{"package": "bunny", "id": -1}])"), "instances[0].id", "0 .. 2^31-1");
@@ -127,8 +129,8 @@ TEST(SceneFile, BadFilesNameTheFileTheLocationAndWhatWasExpected) {
                "must not be zero");
   expect_error(with(R"([{"package": "bunny"}])", R"(, "camera": {"eye": [0, 0, 1], "target": [0, 0, 1]})"), "camera",
                "the same point");
-  expect_error(with(R"([{"package": "bunny"}])", R"(, "camera": {"eye": [0, 5, 0], "target": [0, 0, 0]})"),
-               "camera.up", "parallel");
+  expect_error(with(R"([{"package": "bunny"}])", R"(, "camera": {"eye": [0, 5, 0], "target": [0, 0, 0]})"), "camera.up",
+               "parallel");
   expect_error(with(R"([{"package": "bunny"}])", R"(, "camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 180})"),
                "camera.fov", "(0, 180)");
   expect_error(with(R"([{"package": "bunny"}])", R"(, "camera_path": {"frames": 0, "keys": []})"), "camera_path.frames",

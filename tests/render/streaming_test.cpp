@@ -18,8 +18,7 @@ using namespace vxp;
 namespace {
 
 struct Fixture {
-  std::filesystem::path package =
-      test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 8);
+  std::filesystem::path package = test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 8);
   Camera camera;
   Fixture() {
     camera.eye = {1.0, 1.2, 4.5};
@@ -119,7 +118,8 @@ TEST(Streaming, ATooSmallBudgetGivesTheNearestTheirLevelsAndNeverExceedsIt) {
   // Room for the finest wanted level (the nearest instance's) and the coarsest, little more.
   VoxelObject probe(f.package);
   const std::uint32_t finest = static_cast<std::uint32_t>(reference_stats.level);
-  const std::uint64_t finest_bytes = probe.points(finest).gpu_bytes() + probe.lookup(finest, LookupBackend::automatic).gpu_bytes();
+  const std::uint64_t finest_bytes =
+      probe.points(finest).gpu_bytes() + probe.lookup(finest, LookupBackend::automatic).gpu_bytes();
   RenderSettings streamed = settings;
   streamed.gpu_budget_bytes = finest_bytes + finest_bytes / 10 + 65536;
   streamed.wait_for_decodes = true;

@@ -156,12 +156,13 @@ nlohmann::json run_scene_bench(const SceneBenchOptions& o, Progress* progress) {
                            {"pending", s.pending},
                            {"instances_standing_in", s.instances_standing_in}});
     }
-    result["streaming"] = {{"budget_bytes", o.gpu_budget_bytes},
-                           {"upload_bytes_per_frame", o.upload_bytes_per_frame},
-                           {"frames", frames},
-                           {"peak_resident_bytes", peak},
-                           {"complete_at_frame", complete_at >= 0 ? nlohmann::json(complete_at) : nlohmann::json(nullptr)},
-                           {"per_frame", per_frame}};
+    result["streaming"] = {
+        {"budget_bytes", o.gpu_budget_bytes},
+        {"upload_bytes_per_frame", o.upload_bytes_per_frame},
+        {"frames", frames},
+        {"peak_resident_bytes", peak},
+        {"complete_at_frame", complete_at >= 0 ? nlohmann::json(complete_at) : nlohmann::json(nullptr)},
+        {"per_frame", per_frame}};
   }
   return result;
 }

@@ -20,8 +20,8 @@ struct SceneBenchOptions {
   std::filesystem::path scene;
   std::vector<RenderMode> modes{RenderMode::ssbvb, RenderMode::points};
   int width = 1280, height = 720;
-  int warmup = 1;   // untimed frames per case
-  int repeats = 5;  // timed frames per case
+  int warmup = 1;      // untimed frames per case
+  int repeats = 5;     // timed frames per case
   bool single = true;  // also time one instance at the scene's screen coverage
   LookupBackend lookup = LookupBackend::automatic;
   std::uint64_t gpu_budget_bytes = 0;  // > 0: also stream along the camera path under this budget

@@ -11,8 +11,8 @@
 #include "command.h"
 #include "tools/bench/bench.h"
 #include "tools/bench/scene_bench.h"
-#include "tools/render/scene_file.h"
 #include "tools/common/progress.h"
+#include "tools/render/scene_file.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
@@ -134,18 +134,20 @@ void print_scene_table(const nlohmann::json& bench) {
       const auto& r = m[what];
       std::printf("%-9s %-7s %9.2f %9.2f %9llu %7d %8d %8d\n", mode.c_str(), what, r["cpu_ms"]["median"].get<double>(),
                   r["gpu_ms"]["median"].get<double>(), r["covered_pixels"].get<unsigned long long>(),
-                  r["instances_drawn"].get<int>(), r["instances_occluded"].get<int>(), r["instances_culled"].get<int>());
+                  r["instances_drawn"].get<int>(), r["instances_occluded"].get<int>(),
+                  r["instances_culled"].get<int>());
     }
     if (m.contains("scene_over_single_cpu_ms"))
-      std::printf("%-9s scene / single: cpu %.2f, gpu %.2f\n", mode.c_str(), m["scene_over_single_cpu_ms"].get<double>(),
-                  m["scene_over_single_gpu_ms"].get<double>());
+      std::printf("%-9s scene / single: cpu %.2f, gpu %.2f\n", mode.c_str(),
+                  m["scene_over_single_cpu_ms"].get<double>(), m["scene_over_single_gpu_ms"].get<double>());
   }
   if (bench.contains("streaming")) {
     const auto& s = bench["streaming"];
-    std::printf("streaming under %.1f MiB: peak %.1f MiB resident, complete at frame %s of %d\n",
-                s["budget_bytes"].get<double>() / 1048576.0, s["peak_resident_bytes"].get<double>() / 1048576.0,
-                s["complete_at_frame"].is_null() ? "never" : std::to_string(s["complete_at_frame"].get<int>() + 1).c_str(),
-                s["frames"].get<int>());
+    std::printf(
+        "streaming under %.1f MiB: peak %.1f MiB resident, complete at frame %s of %d\n",
+        s["budget_bytes"].get<double>() / 1048576.0, s["peak_resident_bytes"].get<double>() / 1048576.0,
+        s["complete_at_frame"].is_null() ? "never" : std::to_string(s["complete_at_frame"].get<int>() + 1).c_str(),
+        s["frames"].get<int>());
   }
 }
 
@@ -170,7 +172,8 @@ nlohmann::json run_scene(const std::string& scene, const std::string& modes, con
   options.repeats = repeats;
   options.single = single;
   if (!(gpu_budget_mb >= 0) || !(upload_budget_mb > 0) || path_frames < 0)
-    throw Error(ErrorKind::usage, "--gpu-budget must be 0 or more, --upload-budget more than 0, --path-frames 0 or more");
+    throw Error(ErrorKind::usage,
+                "--gpu-budget must be 0 or more, --upload-budget more than 0, --path-frames 0 or more");
   options.gpu_budget_bytes = static_cast<std::uint64_t>(gpu_budget_mb * 1048576.0);
   options.upload_bytes_per_frame = static_cast<std::uint64_t>(upload_budget_mb * 1048576.0);
   options.path_frames = path_frames;

@@ -126,9 +126,10 @@ RenderSettings settings_from(const RenderOptions& o) {
 }
 
 nlohmann::json streaming_json(const StreamingStats& s) {
-  return {{"budget_bytes", s.budget_bytes},   {"resident_bytes", s.resident_bytes}, {"requested", s.requested},
-          {"uploaded", s.uploaded},           {"evicted", s.evicted},               {"bytes_uploaded", s.bytes_uploaded},
-          {"pending", s.pending},             {"instances_standing_in", s.instances_standing_in}};
+  return {{"budget_bytes", s.budget_bytes}, {"resident_bytes", s.resident_bytes},
+          {"requested", s.requested},       {"uploaded", s.uploaded},
+          {"evicted", s.evicted},           {"bytes_uploaded", s.bytes_uploaded},
+          {"pending", s.pending},           {"instances_standing_in", s.instances_standing_in}};
 }
 
 nlohmann::json stats_json(const FrameStats& stats) {
@@ -162,7 +163,8 @@ void print_stats(const FrameStats& stats) {
                static_cast<unsigned long long>(stats.slots_filled), stats.mean_steps, stats.max_steps,
                static_cast<unsigned long long>(stats.billboards),
                static_cast<unsigned long long>(stats.pages_resident));
-  std::fprintf(stderr, "  instances: %d drawn (%d found hidden), %d outside the frustum, %d skipped; filter pixels %llu\n",
+  std::fprintf(stderr,
+               "  instances: %d drawn (%d found hidden), %d outside the frustum, %d skipped; filter pixels %llu\n",
                stats.objects_drawn, stats.objects_occluded, stats.objects_culled, stats.objects_skipped,
                static_cast<unsigned long long>(stats.filter_pixels));
   if (stats.streaming) {

@@ -109,7 +109,8 @@ ScenePlacement read_placement(const Reader& r, const json& v, const std::string&
     const json& m = v.at("matrix");
     if (!m.is_array() || m.size() != 16) r.fail(where + ".matrix", "expected 16 numbers (column-major)");
     glm::dmat4 matrix;
-    for (int i = 0; i < 16; ++i) glm::value_ptr(matrix)[i] = r.number(m[i], where + ".matrix[" + std::to_string(i) + "]");
+    for (int i = 0; i < 16; ++i)
+      glm::value_ptr(matrix)[i] = r.number(m[i], where + ".matrix[" + std::to_string(i) + "]");
     if (!(std::abs(glm::determinant(glm::dmat3(matrix))) > 1e-300))
       r.fail(where + ".matrix", "the matrix is singular (a zero scale flattens the object)");
     if (v.contains("translate") || v.contains("rotate") || v.contains("scale"))
@@ -121,7 +122,8 @@ ScenePlacement read_placement(const Reader& r, const json& v, const std::string&
   if (v.contains("scale")) {
     const json& s = v.at("scale");
     p.scale = s.is_array() ? r.vec3(s, where + ".scale") : glm::dvec3(r.number(s, where + ".scale"));
-    if (p.scale.x == 0 || p.scale.y == 0 || p.scale.z == 0) r.fail(where + ".scale", "a scale of 0 flattens the object");
+    if (p.scale.x == 0 || p.scale.y == 0 || p.scale.z == 0)
+      r.fail(where + ".scale", "a scale of 0 flattens the object");
   }
   if (v.contains("velocity")) p.velocity = r.vec3(v.at("velocity"), where + ".velocity");
   if (v.contains("spin")) {
@@ -216,22 +218,22 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number beyond a double
     r.fail("", std::string("not valid JSON: ") + e.what());
   }
-  r.only(root, "the top level",
-         {"vxp_scene", "packages", "meshes", "instances", "mesh_instances", "lights", "ambient", "camera",
-          "camera_path"});
+  r.only(
+      root, "the top level",
+      {"vxp_scene", "packages", "meshes", "instances", "mesh_instances", "lights", "ambient", "camera", "camera_path"});
   const json& version = r.member(root, "the top level", "vxp_scene");
   if (!version.is_number_integer() || version.get<long long>() != 1)
     r.fail("vxp_scene", "expected 1 (the only scene file version), got " + version.dump());
 
   SceneDescription scene;
   scene.file = file;
-  scene.packages = read_named<ScenePackage>(r, root, "packages", [&](ScenePackage& p, const json& v, const std::string& w) {
-    r.only(v, w, {"path", "streamed"});
-    if (v.contains("streamed")) p.streamed = r.boolean(v.at("streamed"), w + ".streamed");
-  });
-  scene.meshes = read_named<SceneMesh>(r, root, "meshes", [&](SceneMesh&, const json& v, const std::string& w) {
-    r.only(v, w, {"path"});
-  });
+  scene.packages =
+      read_named<ScenePackage>(r, root, "packages", [&](ScenePackage& p, const json& v, const std::string& w) {
+        r.only(v, w, {"path", "streamed"});
+        if (v.contains("streamed")) p.streamed = r.boolean(v.at("streamed"), w + ".streamed");
+      });
+  scene.meshes = read_named<SceneMesh>(
+      r, root, "meshes", [&](SceneMesh&, const json& v, const std::string& w) { r.only(v, w, {"path"}); });
   std::map<std::string, std::size_t> package_names, mesh_names;
   for (std::size_t i = 0; i < scene.packages.size(); ++i) package_names[scene.packages[i].name] = i;
   for (std::size_t i = 0; i < scene.meshes.size(); ++i) mesh_names[scene.meshes[i].name] = i;
@@ -243,12 +245,12 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
     for (std::size_t i = 0; i < all.size(); ++i) {
       const std::string where = "instances[" + std::to_string(i) + "]";
       const json& v = all[i];
-      r.only(v, where, {"package", "id", "tint", placement_keys[0], placement_keys[1], placement_keys[2],
-                        placement_keys[3], placement_keys[4], placement_keys[5]});
+      r.only(v, where,
+             {"package", "id", "tint", placement_keys[0], placement_keys[1], placement_keys[2], placement_keys[3],
+              placement_keys[4], placement_keys[5]});
       SceneInstance instance;
-      instance.package =
-          index_of(r, package_names, r.string(r.member(v, where, "package"), where + ".package"), where + ".package",
-                   "packages");
+      instance.package = index_of(r, package_names, r.string(r.member(v, where, "package"), where + ".package"),
+                                  where + ".package", "packages");
       instance.id = static_cast<std::uint32_t>(i);
       if (v.contains("id")) {
         const json& id = v.at("id");
@@ -271,8 +273,9 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
     for (std::size_t i = 0; i < all.size(); ++i) {
       const std::string where = "mesh_instances[" + std::to_string(i) + "]";
       const json& v = all[i];
-      r.only(v, where, {"mesh", placement_keys[0], placement_keys[1], placement_keys[2], placement_keys[3],
-                        placement_keys[4], placement_keys[5]});
+      r.only(v, where,
+             {"mesh", placement_keys[0], placement_keys[1], placement_keys[2], placement_keys[3], placement_keys[4],
+              placement_keys[5]});
       SceneMeshInstance instance;
       instance.mesh =
           index_of(r, mesh_names, r.string(r.member(v, where, "mesh"), where + ".mesh"), where + ".mesh", "meshes");
@@ -284,7 +287,8 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
     const json& all = root.at("lights");
     if (!all.is_array()) r.fail("lights", "expected an array of directional lights");
     if (all.size() > kMaxLights)
-      r.fail("lights", "at most " + std::to_string(kMaxLights) + " directional lights, got " + std::to_string(all.size()));
+      r.fail("lights",
+             "at most " + std::to_string(kMaxLights) + " directional lights, got " + std::to_string(all.size()));
     for (std::size_t i = 0; i < all.size(); ++i) {
       const std::string where = "lights[" + std::to_string(i) + "]";
       r.only(all[i], where, {"direction", "colour"});
@@ -309,7 +313,8 @@ SceneDescription parse_scene(const std::string& text, const std::filesystem::pat
     const json& path = root.at("camera_path");
     r.only(path, "camera_path", {"frames", "keys"});
     const json& frames = r.member(path, "camera_path", "frames");
-    if (!frames.is_number_unsigned() || frames.get<unsigned long long>() < 1 || frames.get<unsigned long long>() > 1000000)
+    if (!frames.is_number_unsigned() || frames.get<unsigned long long>() < 1 ||
+        frames.get<unsigned long long>() > 1000000)
       r.fail("camera_path.frames", "expected an integer 1 .. 1000000");
     scene.path_frames = static_cast<int>(frames.get<unsigned long long>());
     const json& keys = r.member(path, "camera_path", "keys");

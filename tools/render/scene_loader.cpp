@@ -8,7 +8,6 @@
 
 namespace vxp {
 
-
 LoadedScene::LoadedScene(SceneDescription description) : description_(std::move(description)) {
   for (const ScenePackage& p : description_.packages) {
     try {

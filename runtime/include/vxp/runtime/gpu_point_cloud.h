@@ -31,7 +31,7 @@ struct DecodedPoints {
   std::uint32_t level = 0;
   std::uint64_t count = 0;
   std::vector<PointRecord> records;
-  std::string where;               // the section, for messages
+  std::string where;  // the section, for messages
 };
 DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level);
 

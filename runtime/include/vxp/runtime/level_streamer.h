@@ -31,8 +31,8 @@ struct StreamingStats {
   std::uint64_t uploaded = 0;        // levels uploaded at the end of this frame
   std::uint64_t evicted = 0;
   std::uint64_t bytes_uploaded = 0;
-  std::uint64_t pending = 0;          // levels being decoded or waiting for an upload
-  int instances_standing_in = 0;      // drawn coarser than they wanted, their level not resident yet
+  std::uint64_t pending = 0;      // levels being decoded or waiting for an upload
+  int instances_standing_in = 0;  // drawn coarser than they wanted, their level not resident yet
 };
 
 class LevelStreamer {
@@ -65,14 +65,14 @@ class LevelStreamer {
   };
   struct Resident {
     std::uint64_t bytes = 0;
-    std::uint64_t last_drawn = 0;   // frame number
-    std::uint64_t wanted_in = 0;    // the last frame an instance wanted exactly this level
-    double wanted_distance = 0;     // the nearest such instance's distance in that frame
-    bool pinned = false;            // a package's coarsest level
+    std::uint64_t last_drawn = 0;  // frame number
+    std::uint64_t wanted_in = 0;   // the last frame an instance wanted exactly this level
+    double wanted_distance = 0;    // the nearest such instance's distance in that frame
+    bool pinned = false;           // a package's coarsest level
   };
   struct Request {
-    double distance = 0;        // the nearest instance asking for it, this frame
-    std::uint64_t asked_in = 0;  // the last frame it was asked for
+    double distance = 0;            // the nearest instance asking for it, this frame
+    std::uint64_t asked_in = 0;     // the last frame it was asked for
     std::future<Decoded> decoding;  // invalid until started
     std::unique_ptr<Decoded> ready;
   };

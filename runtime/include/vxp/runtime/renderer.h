@@ -56,7 +56,7 @@ struct RenderSettings {
   // `points` mode: billboards whose normal faces away further than this (cosine) are dropped. SSBVB slots are
   // never dropped as back-facing: each holds a voxel the filter found visible.
   float backface_cos = -0.3f;
-  bool blinn_phong = true;                       // false: Lambert only
+  bool blinn_phong = true;                                                          // false: Lambert only
   std::vector<DirectionalLight> lights{{{-0.4f, 0.6f, 0.7f}, {1.0f, 1.0f, 1.0f}}};  // at most kMaxLights
   float ambient = 0.2f;
   glm::vec3 background{0.0f, 0.0f, 0.0f};  // sRGB in [0,1]; PNG alpha is 0 there
@@ -70,16 +70,16 @@ struct RenderSettings {
   std::uint64_t gpu_budget_bytes = 0;
   std::uint64_t upload_bytes_per_frame = 64ull << 20;
   bool wait_for_decodes = false;  // see LevelStreamer: frame counts to convergence independent of timing
-  bool stats = false;                      // GPU timer queries and counters (costs a little; off for timing runs)
+  bool stats = false;             // GPU timer queries and counters (costs a little; off for timing runs)
 };
 
 // One placement of a voxel object. Instances of one object share its GPU data (points, lookup tables,
 // proxy); each has its own transform, object id and tint.
 struct VoxelInstance {
   VoxelInstance(VoxelObject* object_ = nullptr) : object(object_) {}  // NOLINT: a bare object is one instance
-  VoxelObject* object;                // uploads happen on first use, so not const
-  glm::dmat4 transform{1};            // applied after the object's own placement (world -> world)
-  std::uint32_t id = 0;               // the scene's object id, written to the G-buffer's object-id target
+  VoxelObject* object;                                                // uploads happen on first use, so not const
+  glm::dmat4 transform{1};           // applied after the object's own placement (world -> world)
+  std::uint32_t id = 0;              // the scene's object id, written to the G-buffer's object-id target
   glm::vec3 tint{1.0f, 1.0f, 1.0f};  // multiplies the albedo, linear
 
   glm::dmat4 model() const;  // normalized object space [-1,1]^3 -> world
@@ -110,11 +110,11 @@ struct FrameStats {
   int objects_occluded = 0;
   std::map<std::uint32_t, int> objects_per_level;  // drawn instances by level
   std::uint64_t filter_pixels = 0;                 // pixels the filter (or ray tracer) dispatched over
-  std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
-  double mean_steps = 0;           // march / traversal loop steps per filled slot
+  std::uint64_t slots_filled = 0;                  // SSBVB slots (or ray tracer pixels) with a voxel
+  double mean_steps = 0;                           // march / traversal loop steps per filled slot
   std::uint32_t max_steps = 0;
-  std::uint64_t billboards = 0;  // quads the geometry shader emitted
-  std::uint64_t pages_resident = 0;
+  std::uint64_t billboards = 0;                    // quads the geometry shader emitted
+  std::uint64_t pages_resident = 0;                // of the lookup tables drawn this frame, each once
   std::map<std::string, std::uint64_t> gpu_bytes;  // by resource, including the renderer's own targets
   bool streaming = false;                          // settings.gpu_budget_bytes > 0: `stream` is filled
   StreamingStats stream;
@@ -124,11 +124,11 @@ struct FrameStats {
 struct FrameImages {
   int width = 0;
   int height = 0;
-  std::vector<std::uint8_t> colour;    // RGBA8, sRGB, alpha 0 where nothing was drawn
-  std::vector<float> depth;            // linear view depth (distance along the view axis), 0 where nothing
-  std::vector<float> normal;           // xyz per pixel, view space, after smoothing
-  std::vector<float> albedo;           // linear RGB per pixel
-  std::vector<std::uint8_t> coverage;  // 0 nothing, 1 triangle, 2 voxel
+  std::vector<std::uint8_t> colour;      // RGBA8, sRGB, alpha 0 where nothing was drawn
+  std::vector<float> depth;              // linear view depth (distance along the view axis), 0 where nothing
+  std::vector<float> normal;             // xyz per pixel, view space, after smoothing
+  std::vector<float> albedo;             // linear RGB per pixel
+  std::vector<std::uint8_t> coverage;    // 0 nothing, 1 triangle, 2 voxel
   std::vector<std::uint32_t> object_id;  // the instance's (or mesh's) id, kNoObject where nothing
   std::size_t pixels() const { return std::size_t(width) * height; }
 };
@@ -174,8 +174,9 @@ class Renderer {
   };
   std::vector<PassTimer> timers_;  // this frame's passes
   std::vector<unsigned> free_timers_;
-  std::vector<unsigned> free_queries_;
-  std::unique_ptr<LevelStreamer> streamer_;  // settings.gpu_budget_bytes > 0  // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
+  std::vector<unsigned> free_queries_;       // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
+  std::unique_ptr<LevelStreamer> streamer_;  // settings.gpu_budget_bytes > 0
+  std::vector<const GpuLookupTable*> counted_lookups_;  // this frame's, for FrameStats::pages_resident
 };
 
 }  // namespace vxp

@@ -293,6 +293,108 @@ TEST(HostileFiles, APlyHeaderWithoutEndHeaderIsABadInputNotAHang) {
   EXPECT_NE(error_of([&] { import_mesh(path); }).find("a property before any element"), std::string::npos);
 }
 
+// A triangle as a PLY file: the header's format line, then vertices and one face in that format (binary values in
+// its byte order); `face_count` is the face's corner count as written (ASCII) or as the list's count type holds it.
+std::string ply_triangle(const std::string& format, const std::string& count_type, const std::string& face_count,
+                         std::uint32_t binary_count = 3) {
+  std::string out = "ply\nformat " + format +
+                    " 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                    "property list " +
+                    count_type + " int vertex_indices\nend_header\n";
+  if (format == "ascii") return out + "0 0 0\n1 0 0\n0 1 0\n" + face_count + " 0 1 2\n";
+  const bool big = format == "binary_big_endian";
+  auto put = [&](std::uint32_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) out += static_cast<char>((v >> (8 * (big ? bytes - 1 - i : i))) & 0xff);
+  };
+  for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) {
+    std::uint32_t v;
+    std::memcpy(&v, &c, 4);
+    put(v, 4);
+  }
+  put(binary_count, count_type == "uchar" ? 1 : 4);
+  for (std::uint32_t i : {0u, 1u, 2u}) put(i, 4);
+  return out;
+}
+
+// Found by fuzz_mesh_openmesh (tests/fuzz/regressions/openmesh/ply-ascii-face-list-oom): an ASCII PLY whose last
+// vertex line was cut short, so the face's corner count OpenMesh read was "-1.000000": 4294967295 corners, pushed
+// one by one before the importer saw the face (2 GiB, then std::bad_alloc). The body is now walked first, every
+// value where OpenMesh reads it: a count must be a count and fit in the bytes after it, in ASCII and in binary.
+TEST(HostileFiles, APlyFaceWhoseCornerCountIsNotACountOrOutrunsTheFileIsABadInputNamingTheFace) {
+  const auto path = scratch_dir() / "corners.ply";
+  for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+    SCOPED_TRACE(format);
+    std::ofstream(path, std::ios::binary) << ply_triangle(format, "uchar", "3");
+    EXPECT_EQ(import_mesh(path).triangle_count(), 1u);
+    std::ofstream(path, std::ios::binary) << ply_triangle(format, "int", "3");
+    EXPECT_EQ(import_mesh(path).triangle_count(), 1u);
+  }
+  std::ofstream(path, std::ios::binary) << ply_triangle("ascii", "uchar", "-1.000000");
+  EXPECT_NE(error_of([&] {
+              import_mesh(path);
+            }).find(path.string() + ": face 0: expected its corner count, found '-1.000000'"),
+            std::string::npos);
+  std::ofstream(path, std::ios::binary) << ply_triangle("ascii", "uchar", "4294967295");
+  EXPECT_NE(error_of([&] { import_mesh(path); })
+                .find(": face 0: the corner count '4294967295' reads as 4294967295 corners; the 7 bytes after it hold "
+                      "at most 3 (2 bytes a corner)"),
+            std::string::npos);
+  std::ofstream(path, std::ios::binary) << ply_triangle("ascii", "uchar", "4");
+  EXPECT_NE(error_of([&] {
+              import_mesh(path);
+            }).find(": face 0: the corner count '4' reads as 4 corners; the 7 bytes after it hold at most 3"),
+            std::string::npos);
+  std::ofstream(path, std::ios::binary) << ply_triangle("binary_little_endian", "int", "", 0xffffffffu);
+  EXPECT_NE(error_of([&] { import_mesh(path); })
+                .find(path.string() + ": face 0: the corner count reads as 4294967295 corners; the 12 bytes after "
+                                      "it hold at most 3 (4 bytes a corner)"),
+            std::string::npos);
+  // -2 as a big-endian int: readInteger makes it 4294967294 corners.
+  std::ofstream(path, std::ios::binary) << ply_triangle("binary_big_endian", "int", "", 0xfffffffeu);
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(": face 0: the corner count reads as 4294967294 corners"),
+            std::string::npos);
+}
+
+// The rest of what OpenMesh's PLY reader would read other than the file means it: a value that is not a number of
+// its property's kind (the stream fails there and every value after it is stale), a file that ends before its
+// elements, a list other than a face's vertex_indices (OpenMesh skips it as one value), and OpenMesh 9's binary
+// quirk: after a comment line just before end_header it starts reading one byte into the data (no triangles).
+TEST(HostileFiles, APlyBodyOpenMeshWouldMisreadIsABadInputNamingTheElement) {
+  const auto path = scratch_dir() / "misread.ply";
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {head + "end_header\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n",
+       ": vertex 1: expected property 'y' (float), a number a float holds, found 'zero'"},
+      {head + "end_header\n0 0 0\n1 1e39 0\n0 1 0\n3 0 1 2\n", ": vertex 1: expected property 'y' (float)"},
+      {head + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n",
+       ": face 0: corner 1 of 3: expected a vertex index, found '-1'"},
+      {head + "end_header\n0 0 0\n1 0 0\n", ": vertex 2: expected property 'x' (float), found the end of the file"},
+      {head + "property uchar red\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 0.5\n",
+       ": face 0: expected property 'red' (uchar), an integer, found '0.5'"},
+      {head + "property list uchar float texcoord\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 2 0 0\n",
+       ": header: line 9: a list property 'texcoord' in element face: only a face's vertex_indices can be a list"},
+  };
+  for (const auto& [text, expected] : cases) {
+    SCOPED_TRACE(expected);
+    std::ofstream(path, std::ios::binary) << text;
+    EXPECT_NE(error_of([&] { import_mesh(path); }).find(path.string() + expected), std::string::npos);
+  }
+  std::string binary = ply_triangle("binary_little_endian", "uchar", "");
+  binary.insert(binary.find("end_header"), "comment last\n");
+  std::ofstream(path, std::ios::binary) << binary;
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(": header: line 10: a comment just before end_header"),
+            std::string::npos);
+  // A comment elsewhere is fine, in ASCII even there.
+  binary = ply_triangle("binary_little_endian", "uchar", "");
+  binary.insert(binary.find("element vertex"), "comment first\n");
+  std::ofstream(path, std::ios::binary) << binary;
+  EXPECT_EQ(import_mesh(path).triangle_count(), 1u);
+  std::ofstream(path, std::ios::binary) << head + "comment last\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(import_mesh(path).triangle_count(), 1u);
+}
+
 // Found by fuzz_mesh_openmesh: a face corner OpenMesh's OBJ reader cannot parse (a stray byte) came back as vertex
 // handle -1, and the texture coordinate was written at index -1 (heap out of bounds under ASan). Now the corner's
 // attributes are dropped: the file imports or is refused, never a write out of bounds.

@@ -12,11 +12,11 @@
 #include <iterator>
 #include <map>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <vector>
 
 #include "tools/mesh_import/import_internal.h"
+#include "tools/mesh_import/ply_check.h"
 #include "vxp/formats/error.h"
 
 namespace vxp::detail {
@@ -326,46 +326,6 @@ std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::ui
   return std::nullopt;
 }
 
-// OpenMesh's PLY header parser loops forever on headers it does not expect: no "end_header" line, or a garbled
-// "format" line (both found by fuzz_mesh_openmesh, issue 8). The header is checked against the PLY grammar
-// here first: format, comment, obj_info, element NAME COUNT, property TYPE NAME, property list TYPE TYPE NAME,
-// end_header. Returns the problem, or nothing for a well-formed header (or a file that is not PLY).
-std::optional<std::string> ply_header_problem(const std::filesystem::path& path) {
-  static const std::set<std::string> types = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
-                                              "float", "double", "int8",    "uint8",  "int16", "uint16",
-                                              "int32", "uint32", "float32", "float64"};
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return std::nullopt;
-  bool seen_element = false;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream words(line);
-    std::vector<std::string> w;
-    for (std::string word; words >> word;) w.push_back(word);
-    const std::string where = "line " + std::to_string(number) + ": ";
-    if (w.empty()) return where + "empty header line";
-    const std::string& key = w[0];
-    if (key == "end_header") return std::nullopt;
-    if (key == "comment" || key == "obj_info") continue;
-    bool ok = false;
-    // A property before any element crashed OpenMesh's header parser (SEGV, found by fuzz_mesh_openmesh); the
-    // format line comes first.
-    if (number == 2 && key != "format") return where + "the PLY header must start with its format line";
-    if (key == "property" && !seen_element) return where + "a property before any element";
-    seen_element |= key == "element";
-    if (key == "format")
-      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
-    else if (key == "element")
-      ok = w.size() == 3 && w[2].find_first_not_of("0123456789") == std::string::npos && w[2].size() <= 19;
-    else if (key == "property")
-      ok = (w.size() == 3 && types.count(w[1])) ||
-           (w.size() == 5 && w[1] == "list" && types.count(w[2]) && types.count(w[3]));
-    if (!ok) return where + "not a PLY header line: '" + line.substr(0, 80) + "'";
-  }
-  return "the PLY header has no end_header line";
-}
-
 // OpenMesh's OBJ reader aborts the process (assert(!vhandles.empty()), Debian builds it with assertions) on a face
 // whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
 // corner of a face line must start with its vertex index. Returns the first offending line, or nothing.
@@ -402,7 +362,7 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   if (extension == ".off" && !size_error)
     if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
   if (extension == ".ply")
-    if (auto problem = ply_header_problem(path)) throw_bad_input(path, "header", *problem);
+    if (auto problem = ply_problem(path)) throw_bad_input(path, problem->where, problem->what);
   if (extension == ".obj")
     if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
   CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);

@@ -1,0 +1,291 @@
+#include "tools/mesh_import/ply_check.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace vxp::detail {
+namespace {
+
+struct Property {
+  std::string name, type;
+  bool list = false;
+  std::string count_type;  // a list's count type
+  int line = 0;
+};
+
+struct Element {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<Property> properties;
+};
+
+struct Header {
+  std::string format;
+  std::vector<Element> elements;
+  std::size_t ascii_body = 0;   // just after the end_header keyword: OpenMesh's >> reads on from there
+  std::size_t binary_body = 0;  // where OpenMesh's binary reader seeks to (see read_header)
+};
+
+bool is_float_type(const std::string& t) { return t == "float" || t == "double" || t == "float32" || t == "float64"; }
+
+std::size_t type_bytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "double" || t == "float64") return 8;
+  return 4;
+}
+
+// A piece of the file for a message: at most 40 bytes, bytes that are not printable ASCII as '?'.
+std::string quoted(std::string text) {
+  if (text.size() > 40) text = text.substr(0, 40) + "...";
+  for (auto& c : text)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return "'" + text + "'";
+}
+
+// The header against the PLY grammar (format, comment, obj_info, element NAME COUNT, property TYPE NAME, property
+// list TYPE TYPE NAME, end_header), and what OpenMesh's reader cannot read as the file means it. OpenMesh's header
+// parser loops forever without an end_header line or on a garbled format line, and crashed (SEGV) on a property
+// before any element (all three found by fuzz_mesh_openmesh, issue 8).
+std::optional<std::string> read_header(const std::string& bytes, Header& header) {
+  static const std::set<std::string> types = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                              "float", "double", "int8",    "uint8",  "int16", "uint16",
+                                              "int32", "uint32", "float32", "float64"};
+  std::size_t at = bytes.find('\n');
+  if (at == std::string::npos) return "the PLY header has no end_header line";
+  ++at;
+  // Where OpenMesh's stream stands after each header line: after a comment (read with getline) at the next line's
+  // start, otherwise just after the line's last word.
+  std::size_t stream_at = at;
+  bool after_comment = false;
+  for (int number = 2; at < bytes.size(); ++number) {
+    std::size_t end = bytes.find('\n', at);
+    const std::size_t next = end == std::string::npos ? bytes.size() : end + 1;
+    if (end == std::string::npos) end = bytes.size();
+    std::string line = bytes.substr(at, end - at);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    const std::string where = "line " + std::to_string(number) + ": ";
+    if (w.empty()) return where + "empty header line";
+    const std::string& key = w[0];
+    if (key == "end_header") {
+      header.ascii_body = at + line.find("end_header") + 10;
+      // OpenMesh seeks back to where its stream stood before reading "end_header" and skips 12 bytes (14 after
+      // "\r\n"): "\nend_header\n" when a word ended the line before, but one byte into the data after a comment
+      // line (OpenMesh 9 then read shifted values: no triangles, or garbage).
+      if (header.format != "ascii" && after_comment)
+        return where +
+               "a comment just before end_header: OpenMesh's binary PLY reader then starts one byte into "
+               "the data (move the comment above the elements)";
+      const bool crlf = stream_at + 1 < bytes.size() && bytes[stream_at] == '\r' && bytes[stream_at + 1] == '\n';
+      header.binary_body = stream_at + (crlf ? 14 : 12);
+      return std::nullopt;
+    }
+    after_comment = key == "comment";
+    if (key == "comment") {
+      stream_at = next;
+      at = next;
+      continue;
+    }
+    stream_at = at + line.find_last_not_of(" \t\r\v\f") + 1;
+    at = next;
+    if (key == "obj_info") continue;
+    bool ok = false;
+    if (number == 2 && key != "format") return where + "the PLY header must start with its format line";
+    if (key == "property" && header.elements.empty()) return where + "a property before any element";
+    if (key == "format") {
+      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+      if (ok) header.format = w[1];
+    } else if (key == "element") {
+      ok = w.size() == 3 && w[2].find_first_not_of("0123456789") == std::string::npos && w[2].size() <= 19;
+      if (ok) {
+        const std::uint64_t count = std::strtoull(w[2].c_str(), nullptr, 10);
+        // OpenMesh reads the count into 32 bits.
+        if (count > UINT32_MAX) return where + "element " + w[1] + " counts " + w[2] + ", more than 2^32 - 1";
+        for (const Element& e : header.elements)
+          if (e.name == w[1] && (w[1] == "vertex" || w[1] == "face")) return where + "a second '" + w[1] + "' element";
+        header.elements.push_back({w[1], count, {}});
+      }
+    } else if (key == "property") {
+      Element& element = header.elements.back();
+      if (w.size() == 3 && types.count(w[1])) {
+        ok = true;
+        element.properties.push_back({w[2], w[1], false, "", number});
+      } else if (w.size() == 5 && w[1] == "list" && types.count(w[2]) && types.count(w[3])) {
+        ok = true;
+        // OpenMesh reads a list only as a face's vertex indices; any other list it skips as one value, and every
+        // value after it would be misread.
+        if (element.name != "face" || (w[4] != "vertex_indices" && w[4] != "vertex_index"))
+          return where + "a list property '" + w[4] + "' in element " + element.name +
+                 ": only a face's vertex_indices can be a list here";
+        element.properties.push_back({w[4], w[3], true, w[2], number});
+      }
+    }
+    if (!ok) return where + "not a PLY header line: '" + line.substr(0, 80) + "'";
+  }
+  return "the PLY header has no end_header line";
+}
+
+// A whole whitespace-separated token as C++'s >> into a float reads it: [+-] digits [. digits] [e [+-] digits],
+// and within a float's range (beyond it >> fails and the stream reads nothing more).
+bool is_float_token(const std::string& t) {
+  std::size_t i = t[0] == '+' || t[0] == '-' ? 1 : 0;
+  std::size_t digits = 0;
+  while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+  if (i < t.size() && t[i] == '.')
+    for (++i; i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]));) ++i, ++digits;
+  if (digits == 0) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    std::size_t exponent = 0;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exponent;
+    if (exponent == 0) return false;
+  }
+  return i == t.size() && std::isfinite(std::strtof(t.c_str(), nullptr));
+}
+
+bool is_integer_token(const std::string& t, bool sign_allowed) {
+  const std::size_t i = sign_allowed && (t[0] == '+' || t[0] == '-') ? 1 : 0;
+  return i < t.size() && t.size() - i <= 10 && t.find_first_not_of("0123456789", i) == std::string::npos &&
+         std::strtoll(t.c_str() + i, nullptr, 10) <= INT64_C(4294967295);
+}
+
+// The body of an ASCII file, token by token as OpenMesh's read_ascii extracts it: one value a property, a face's
+// vertex_indices as a count and that many indices; vertices and faces only (OpenMesh stops after the faces). Each
+// value must be a number of its property's kind, so that every extraction takes the whole token: "-1.000000" read
+// as a corner count is 4294967295 corners, and OpenMesh pushed that many before the importer saw the face
+// (std::bad_alloc, found by fuzz_mesh_openmesh). A count must also fit in the bytes that follow it.
+std::optional<PlyProblem> ascii_body_problem(const std::string& bytes, const Header& header) {
+  std::size_t at = header.ascii_body;
+  auto next_token = [&](std::string& token, std::size_t& token_at) {
+    while (at < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[at]))) ++at;
+    token_at = at;
+    while (at < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[at]))) ++at;
+    token.assign(bytes, token_at, at - token_at);
+    return !token.empty();
+  };
+  std::string token;
+  std::size_t token_at = 0;
+  for (const Element& element : header.elements) {
+    for (std::uint64_t i = 0; i < element.count && !element.properties.empty(); ++i) {
+      const std::string where = element.name + " " + std::to_string(i);
+      for (const Property& p : element.properties) {
+        const std::string what = p.list ? "its corner count" : "property '" + p.name + "' (" + p.type + ")";
+        if (!next_token(token, token_at)) return PlyProblem{where, "expected " + what + ", found the end of the file"};
+        if (!p.list) {
+          const bool ok = is_float_type(p.type) ? is_float_token(token) : is_integer_token(token, true);
+          if (!ok)
+            return PlyProblem{where, "expected " + what +
+                                         (is_float_type(p.type) ? ", a number a float holds" : ", an integer") +
+                                         ", found " + quoted(token)};
+          continue;
+        }
+        if (!is_integer_token(token, false))
+          return PlyProblem{where, "expected its corner count, found " + quoted(token)};
+        const std::uint64_t corners = std::strtoull(token.c_str(), nullptr, 10);
+        const std::uint64_t after = bytes.size() - at, room = after / 2;  // a separator and a digit a corner
+        if (corners > room)
+          return PlyProblem{where, "the corner count " + quoted(token) + " reads as " + std::to_string(corners) +
+                                       " corners; the " + std::to_string(after) + " bytes after it hold at most " +
+                                       std::to_string(room) + " (2 bytes a corner)"};
+        for (std::uint64_t k = 0; k < corners; ++k) {
+          if (!next_token(token, token_at) || !is_integer_token(token, false))
+            return PlyProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
+                                         ": expected a vertex index, found " +
+                                         (token.empty() ? std::string("the end of the file") : quoted(token))};
+        }
+      }
+    }
+    if (element.name == "face") break;
+  }
+  return std::nullopt;
+}
+
+// The body of a binary file: fixed-size vertices (and other elements before the faces) against the bytes left,
+// then each face's corner count, read in the file's byte order as OpenMesh's readInteger does, against the bytes
+// after it.
+std::optional<PlyProblem> binary_body_problem(const std::string& bytes, const Header& header) {
+  const bool big_endian = header.format == "binary_big_endian";
+  std::size_t at = std::min(header.binary_body, bytes.size());
+  auto read_count = [&](const std::string& type, std::uint64_t& value) {
+    const std::size_t n = type_bytes(type);
+    if (bytes.size() - at < n) return false;
+    std::uint64_t v = 0;
+    for (std::size_t b = 0; b < n; ++b) {
+      const std::uint64_t byte = static_cast<unsigned char>(bytes[at + (big_endian ? b : n - 1 - b)]);
+      v = (v << 8) | byte;
+    }
+    at += n;
+    // A signed count reads as its unsigned 32 bits (readInteger into an unsigned int).
+    const bool is_signed =
+        type == "char" || type == "int8" || type == "short" || type == "int16" || type == "int" || type == "int32";
+    if (is_signed && n < 4 && (v >> (8 * n - 1)) != 0) v |= ~((std::uint64_t(1) << (8 * n)) - 1);
+    value = v & 0xffffffffu;
+    return true;
+  };
+  for (const Element& element : header.elements) {
+    if (element.name != "face") {
+      std::uint64_t size = 0;
+      for (const Property& p : element.properties) size += type_bytes(p.type);
+      const std::uint64_t left = bytes.size() - at;
+      if (size > 0 && element.count > left / size)
+        return PlyProblem{element.name, "the header claims " + std::to_string(element.count) + " of " +
+                                            std::to_string(size) + " bytes each; the " + std::to_string(left) +
+                                            " bytes left hold at most " + std::to_string(left / size)};
+      at += element.count * size;
+      continue;
+    }
+    for (std::uint64_t i = 0; i < element.count; ++i) {
+      const std::string where = "face " + std::to_string(i);
+      for (const Property& p : element.properties) {
+        if (!p.list) {
+          if (bytes.size() - at < type_bytes(p.type))
+            return PlyProblem{where, "expected property '" + p.name + "', found the end of the file"};
+          at += type_bytes(p.type);
+          continue;
+        }
+        std::uint64_t corners = 0;
+        if (!read_count(p.count_type, corners))
+          return PlyProblem{where, "expected its corner count, found the end of the file"};
+        const std::uint64_t after = bytes.size() - at, size = type_bytes(p.type);
+        if (corners > after / size)
+          return PlyProblem{where, "the corner count reads as " + std::to_string(corners) + " corners; the " +
+                                       std::to_string(after) + " bytes after it hold at most " +
+                                       std::to_string(after / size) + " (" + std::to_string(size) + " bytes a corner)"};
+        at += corners * size;
+      }
+    }
+    break;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<PlyProblem> ply_problem(const std::filesystem::path& path) {
+  std::string bytes;
+  {
+    std::ifstream file(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+  // OpenMesh reads a file whose first line is "ply" or "PLY" (after trimming); anything else it refuses itself.
+  std::string first = bytes.substr(0, bytes.find('\n'));
+  while (!first.empty() && std::isspace(static_cast<unsigned char>(first.back()))) first.pop_back();
+  const std::size_t lead = first.find_first_not_of(" \t");
+  if (lead == std::string::npos || (first.substr(lead) != "ply" && first.substr(lead) != "PLY")) return std::nullopt;
+  Header header;
+  if (auto problem = read_header(bytes, header)) return PlyProblem{"header", *problem};
+  return header.format == "ascii" ? ascii_body_problem(bytes, header) : binary_body_problem(bytes, header);
+}
+
+}  // namespace vxp::detail

@@ -1,0 +1,21 @@
+// A PLY file checked before OpenMesh reads it: OpenMesh's PLY reader trusts what the file says (it loops forever
+// on some headers, and pushes as many corners as a face's count claims), so the header and the body are walked
+// here first, reading each value where OpenMesh 9's reader will.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace vxp::detail {
+
+// What is wrong, and where: "header", "vertex 7", "face 2".
+struct PlyProblem {
+  std::string where;
+  std::string what;
+};
+
+// Nothing for a PLY file OpenMesh reads as the file means it (or a file that is not PLY: OpenMesh refuses it).
+std::optional<PlyProblem> ply_problem(const std::filesystem::path& path);
+
+}  // namespace vxp::detail

@@ -7,6 +7,8 @@
 #include <memory>
 #include <optional>
 
+#include <unistd.h>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "command.h"
@@ -52,8 +54,19 @@ struct RenderOptions {
   std::string background = "0,0,0";
   std::string offset = "0,0,0";
   bool stats = false;
+  bool json_lines = false;
   int repeat = 1;
 };
+
+// The process's resident memory (Linux /proc), for long runs (--json-lines): 0 where it cannot be read.
+std::uint64_t resident_bytes() {
+  std::FILE* statm = std::fopen("/proc/self/statm", "r");
+  if (!statm) return 0;
+  unsigned long long pages = 0, resident = 0;
+  const bool ok = std::fscanf(statm, "%llu %llu", &pages, &resident) == 2;
+  std::fclose(statm);
+  return ok ? resident * static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE)) : 0;
+}
 
 std::vector<double> parse_numbers(const std::string& option, const std::string& text, std::size_t count) {
   std::vector<double> values;
@@ -317,25 +330,38 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
       const int level = stats.level >= 0 ? stats.level : static_cast<int>(object->levels().back());
       entry["comparison"] = to_json(compare_frames(frame, reference_frame, object->cell_size_world(level)));
     }
-    if (!global.json && !global.quiet) {
+    if (!global.json && !o.json_lines && !global.quiet) {
       std::fprintf(stderr, "vxp render: frame %d of %d (%s) -> %s\n", f + 1, frames, to_string(settings.mode),
                    image.string().c_str());
       if (o.stats) print_stats(stats);
       if (entry.contains("comparison"))
         std::fprintf(stderr, "  versus the mesh: %s\n", entry["comparison"].dump().c_str());
     }
-    report["frames"].push_back(entry);
+    if (o.json_lines) {
+      // One line a frame, written as it is drawn and kept nowhere: a run of any length holds no report in memory.
+      entry["frame"] = f;
+      entry["rss_bytes"] = resident_bytes();
+      std::cout << entry.dump() << std::endl;
+    } else {
+      report["frames"].push_back(entry);
+    }
   }
   if (settings.gpu_budget_bytes > 0) {
     report["streaming_complete_at_frame"] = complete_at >= 0 ? nlohmann::json(complete_at) : nlohmann::json(nullptr);
-    if (!global.json && !global.quiet) {
+    if (!global.json && !o.json_lines && !global.quiet) {
       if (complete_at >= 0)
         std::fprintf(stderr, "vxp render: streaming: every instance at its level from frame %d on\n", complete_at + 1);
       else
         std::fprintf(stderr, "vxp render: streaming: some instances were still drawn coarser at the last frame\n");
     }
   }
-  if (global.json) std::cout << report.dump(2) << "\n";
+  if (o.json_lines) {
+    report.erase("frames");
+    report["frame_count"] = frames;
+    std::cout << report.dump() << std::endl;
+  } else if (global.json) {
+    std::cout << report.dump(2) << "\n";
+  }
 }
 
 }  // namespace
@@ -388,6 +414,9 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--upload-budget", o->upload_budget_mb, "With --gpu-budget: MB uploaded per frame at most")
       ->capture_default_str();
   sub->add_flag("--stats", o->stats, "GPU time per pass, CPU time, SSBVB and march counts, GPU memory");
+  sub->add_flag("--json-lines", o->json_lines,
+                "Print each frame's report (as --json has it, plus frame and rss_bytes) as one JSON line when it is "
+                "drawn, then a line with the rest; for long runs (scripts/soak)");
   sub->add_option("--repeat", o->repeat,
                   "Render each frame N times; --stats reports the median of each time over repeats 2..N (the "
                   "first pays for shader compilation and uploads)")

@@ -21,6 +21,10 @@ target_link_libraries(fuzz_mesh_openmesh PRIVATE vxp_mesh_import)
 vxp_add_fuzzer(fuzz_mesh_gltf fuzz_mesh_gltf.cpp)
 target_link_libraries(fuzz_mesh_gltf PRIVATE vxp_mesh_import nlohmann_json::nlohmann_json)
 
+# Draco streams alone, each wrapped in a GLB as above (no time spent on glTF JSON).
+vxp_add_fuzzer(fuzz_mesh_draco fuzz_mesh_draco.cpp)
+target_link_libraries(fuzz_mesh_draco PRIVATE vxp_mesh_import nlohmann_json::nlohmann_json)
+
 # Writes the package seeds (sample packages of every codec and page size) into a folder.
 add_executable(fuzz_seed_packages write_seed_packages.cpp ${PROJECT_SOURCE_DIR}/tests/support/test_support.cpp)
 target_include_directories(fuzz_seed_packages PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)

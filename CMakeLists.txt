@@ -17,6 +17,9 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(VXP_BUILD_TESTS "Build the test suite" ON)
 option(VXP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(VXP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# ThreadSanitizer for the parallel stages (scripts/test --tsan): TBB_DIR must point at a TSan-built oneTBB
+# (scripts/tbb-tsan), or TSan reports the synchronisation inside Debian's uninstrumented libtbb as races.
+option(VXP_TSAN "Build with ThreadSanitizer" OFF)
 # libFuzzer targets (tests/fuzz; clang only, its own build folder: scripts/fuzz uses build-fuzz/).
 option(VXP_FUZZ "Build the libFuzzer targets with ASan and UBSan (clang)" OFF)
 
@@ -30,6 +33,13 @@ target_compile_options(vxp_warnings INTERFACE -Wall -Wextra)
 if(VXP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(VXP_TSAN)
+  if(VXP_SANITIZE OR VXP_FUZZ)
+    message(FATAL_ERROR "VXP_TSAN cannot be combined with VXP_SANITIZE or VXP_FUZZ (one sanitizer runtime per build)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(VXP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -34,7 +34,7 @@ void main() {
   vec4 clip_centre = mvp * vec4(p.centre, 1.0);
   vec4 half_x = mvp[0] * (0.5 * cell_size), half_y = mvp[1] * (0.5 * cell_size), half_z = mvp[2] * (0.5 * cell_size);
   vec2 lo = vec2(1e30), hi = vec2(-1e30);
-  float z_near = 1.0;
+  float z_near = 0.0;  // reversed Z (camera.h): the nearest corner has the largest depth
   bool unbounded = false;
   for (int i = 0; i < 8; ++i) {
     vec4 clip = clip_centre + ((i & 1) != 0 ? half_x : -half_x) + ((i & 2) != 0 ? half_y : -half_y) +
@@ -48,18 +48,18 @@ void main() {
     vec3 ndc = clip.xyz / clip.w;
     lo = min(lo, ndc.xy);
     hi = max(hi, ndc.xy);
-    z_near = min(z_near, ndc.z);
+    z_near = max(z_near, ndc.z);
   }
   if (unbounded) {
     lo = vec2(-1.0);
     hi = vec2(1.0);
-    z_near = -1.0;
+    z_near = 1.0;
   }
   vec2 margin = 1.0 / vec2(viewport_size);  // half a pixel in NDC
   lo -= margin;
   hi += margin;
   if (any(greaterThan(lo, vec2(1.0))) || any(lessThan(hi, vec2(-1.0)))) return;
-  float z = clamp(z_near, -1.0, 1.0);
+  float z = clamp(z_near, 0.0, 1.0);
   if (count_billboards) atomicAdd(billboards_emitted, 1u);
   g_point = id;
   gl_Position = vec4(lo.x, lo.y, z, 1.0);

@@ -16,11 +16,13 @@ uniform float distance_unit;
 uniform float depth_tolerance;  // view-space depth difference beyond which a tap is ignored
 layout(location = 0) out vec4 smoothed;
 
-// The view-space eye-to-pixel distance from linear depth: the inverse projection gives the pixel's ray.
+// The view-space eye-to-pixel distance from linear depth: the inverse projection gives the pixel's ray. NDC z = 1
+// is the near plane of the reversed-Z projection (camera.h): a finite point on every pixel's ray, where the far
+// plane (at infinity) has none.
 float eye_distance(ivec2 pixel, float linear_depth) {
   vec2 ndc = (vec2(pixel) + 0.5) / vec2(viewport_size) * 2.0 - 1.0;
-  vec4 far_point = inverse_projection * vec4(ndc, 1.0, 1.0);
-  vec3 ray = far_point.xyz / far_point.w;
+  vec4 near_point = inverse_projection * vec4(ndc, 1.0, 1.0);
+  vec3 ray = near_point.xyz / near_point.w;
   return length(ray * (linear_depth / -ray.z));
 }
 

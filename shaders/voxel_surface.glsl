@@ -31,7 +31,8 @@ bool write_voxel_fragment(VoxelPoint p) {
   vec3 surface = origin + direction * t_surface;
   vec4 view = model_view * vec4(surface, 1.0);
   vec4 clip = projection * view;
-  gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+  // Reversed Z with GL_ZERO_TO_ONE clipping (camera.h projection_matrix): window depth = NDC z = near / depth.
+  gl_FragDepth = clamp(clip.z / clip.w, 0.0, 1.0);
   gbuffer_albedo = vec4(srgb_to_linear(p.srgb) * instance_tint, 1.0);
   gbuffer_position = vec4(view.xyz, -view.z);
   gbuffer_normal = vec4(normalize(normal_to_view * p.normal), GBUFFER_VOXEL);

@@ -63,9 +63,11 @@ DepthRange depth_range_for(const Camera& camera, const Sphere& scene) {
   const double distance = glm::length(scene.centre - camera.eye);
   DepthRange range;
   range.far_plane = std::max(distance + scene.radius * 1.05, 1e-6);
-  // 32-bit float depth keeps ~1e-6 relative precision at 1e5 near/far ratios; a camera inside the scene
-  // needs a small near plane, a distant one a tight one.
-  range.near_plane = std::max(distance - scene.radius * 1.05, range.far_plane * 1e-5);
+  // With reversed-Z float depth (projection_matrix) the relative depth precision is the same at every distance
+  // whatever the near plane, so the near plane need not be far from the eye to keep the far side exact: a camera
+  // inside the scene gets one kNearFraction of the far distance, which keeps a box 2 units away visible in a
+  // frame that reaches 1e6 away.
+  range.near_plane = std::max(distance - scene.radius * 1.05, range.far_plane * kNearFraction);
   return range;
 }
 
@@ -74,7 +76,16 @@ glm::dmat4 view_rotation(const Camera& camera) {
 }
 
 glm::dmat4 projection_matrix(const Camera& camera, const DepthRange& depth, double aspect) {
-  return glm::perspective(glm::radians(camera.fov_y_degrees), aspect, depth.near_plane, depth.far_plane);
+  // Reversed Z, far plane at infinity (for glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE)): clip z = near,
+  // clip w = -view z, so window depth = near / view depth, one division and no cancellation; a float keeps 24
+  // bits of it at any distance (standard [-1,1] depth keeps next to nothing of far objects at a 1e5 ratio).
+  const double cot_half = 1 / std::tan(glm::radians(camera.fov_y_degrees) / 2);
+  glm::dmat4 p(0.0);  // column-major: p[column][row]
+  p[0][0] = cot_half / aspect;
+  p[1][1] = cot_half;
+  p[2][3] = -1;
+  p[3][2] = depth.near_plane;
+  return p;
 }
 
 ObjectMatrices object_matrices(const Camera& camera, const DepthRange& depth, double aspect, const glm::dmat4& model) {

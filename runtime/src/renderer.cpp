@@ -374,11 +374,13 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   for (int i = 0; i < 3; ++i) glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, i, zero4);
   const GLuint no_object[4] = {kNoObject, 0, 0, 0};
   glClearNamedFramebufferuiv(t.gbuffer_fbo, GL_COLOR, 3, no_object);
-  glClearNamedFramebufferfi(t.gbuffer_fbo, GL_DEPTH_STENCIL, 0, 1.0f, 0);
+  glClearNamedFramebufferfi(t.gbuffer_fbo, GL_DEPTH_STENCIL, 0, 0.0f, 0);  // reversed Z: 0 is infinitely far
   end_pass();
 
+  // Reversed-Z depth (camera.h projection_matrix): NDC z in [0, 1], nearer is greater.
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
+  glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glDisable(GL_CULL_FACE);
   glEnable(GL_STENCIL_TEST);
@@ -560,7 +562,7 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
     const float zero4[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 0, zero4);
     glClearNamedFramebufferfv(t.prepass_fbo, GL_COLOR, 1, zero4);
-    glClearNamedFramebufferfi(t.prepass_fbo, GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    glClearNamedFramebufferfi(t.prepass_fbo, GL_DEPTH_STENCIL, 0, 0.0f, 0);  // reversed Z
     glDisable(GL_STENCIL_TEST);
     const ShaderProgram& pre = programs_->prepass;
     pre.use();

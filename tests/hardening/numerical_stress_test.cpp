@@ -473,11 +473,10 @@ TEST(NumericalStress, FieldsOfViewOf1And170DegreesMissNoVoxel) {
   }
 }
 
-// DISABLED (renderer): a box 2 units from the eye and one about 1e6 away in the same frame: 688 of the 884 pixels
-// the near box must cover are empty in both modes. depth_range_for (runtime/src/camera.cpp) sets the near plane to
-// at least far * 1e-5 (about 12 here), which clips the near box away. Per-object depth ranges or a reversed-Z float
-// depth buffer would keep both.
-TEST(NumericalStress, DISABLED_ADepthRangeOf1e6KeepsNearAndFarObjectsExact) {
+// A box 2 units from the eye and one about 1e6 away in the same frame. A near plane of far * 1e-5 (about 12 here)
+// clipped the near box away (688 of its 884 pixels empty in both modes); reversed-Z float depth (camera.h) keeps
+// the same relative precision at any distance and allows a near plane of far * 1e-7.
+TEST(NumericalStress, ADepthRangeOf1e6KeepsNearAndFarObjectsExact) {
   SKIP_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();

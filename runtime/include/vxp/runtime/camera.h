@@ -37,18 +37,22 @@ Camera orbit_camera(const Sphere& around, double yaw_degrees, double pitch_degre
 // Parses "orbit:YAW,PITCH[,DIST]" (degrees, bounding radii). Throws vxp::Error (usage) naming the text.
 Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_degrees);
 
-// Near and far planes that enclose `scene` as tightly as depth precision allows; the camera may be inside.
+// Near and far planes around `scene`; the camera may be inside. The far plane is where the pixel rays end (t = 1
+// in pixel_ray.glsl) and encloses the scene; the near plane lies in front of it, and where the camera is inside the
+// scene at kNearFraction of the far distance: reversed-Z float depth is as precise at 1e7 times the near distance
+// as at the near plane, so one depth buffer holds a frame from 2 to 1e6 units exactly.
 struct DepthRange {
   double near_plane = 0.01;
   double far_plane = 100;
 };
+inline constexpr double kNearFraction = 1e-7;
 DepthRange depth_range_for(const Camera& camera, const Sphere& scene);
 
 // The matrices of one object in one frame. `model` maps the object's own coordinates (normalized [-1,1]^3
 // for a voxel object) to world coordinates.
 struct ObjectMatrices {
   glm::mat4 model_view;      // object -> camera-relative view space
-  glm::mat4 projection;      // view -> clip
+  glm::mat4 projection;      // view -> clip (projection_matrix: reversed Z)
   glm::mat3 view_to_object;  // inverse of model_view's upper 3x3, computed in double
   glm::vec2 frustum_tan;     // tan(fov_y / 2) * aspect, tan(fov_y / 2)
   float far_plane = 0;       // view-space distance of the far plane
@@ -60,6 +64,9 @@ struct ObjectMatrices {
 ObjectMatrices object_matrices(const Camera& camera, const DepthRange& depth, double aspect, const glm::dmat4& model);
 
 // The camera-relative view matrix (rotation only, eye at the origin) and the projection, in double.
+// The projection is reversed-Z with the far plane at infinity, for glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE),
+// a 32-bit float depth buffer cleared to 0 and GL_GREATER: window depth = near_plane / view depth (1 at the near
+// plane, falling towards 0), the same relative precision (2^-24) at every distance.
 glm::dmat4 view_rotation(const Camera& camera);
 glm::dmat4 projection_matrix(const Camera& camera, const DepthRange& depth, double aspect);
 

@@ -5,7 +5,7 @@
 //
 // The proxy only tells where to start: a ray that leaves the proxy without a hit goes on to the exit of
 // the object's box, so a voxel behind a proxy concavity is still found. When the nearest proxy face is a
-// back face the eye is inside the proxy (or the near plane cuts it) and the ray starts at the near plane.
+// back face, or the eye may be inside the proxy at all (trust_front_faces false), the ray starts at the near plane.
 #include "pixel_ray.glsl"
 #include "lookup_march.glsl"
 #include "march_stats.glsl"
@@ -26,6 +26,10 @@ layout(std430, binding = 8) buffer FilledDraw { uint filled_count, instance_coun
 // still decide which pixels it writes).
 layout(std430, binding = 9) buffer AppendedPoints { uint appended_bits[]; };
 uniform bool append_filled;
+// False where the eye may be inside the proxy (the renderer then draws its back faces): a front face nearest on
+// a ray then does not prove that the ray was outside the proxy before it (a decimated proxy can hold folded
+// triangles lying in its surface, facing in), so every ray starts at the near plane.
+uniform bool trust_front_faces;
 
 void main() {
   ivec2 pixel = rect_pixel(gl_GlobalInvocationID.xy);
@@ -40,7 +44,7 @@ void main() {
   direction = nudge_direction(direction);
   vec2 box = ray_box(origin, 1.0 / direction, vec3(-1.0), vec3(1.0));
   float t_begin = max(box.x, ray_t_near);
-  if (entry.w > 0.0) {
+  if (entry.w > 0.0 && trust_front_faces) {
     // Back off a cell and a half from the rasterized entry: it is interpolated, the proxy encloses every
     // voxel by a margin, and starting a little early only costs empty steps.
     float cells_per_t = length(direction) * 0.5 * float(lookup_grid_cells);

@@ -602,6 +602,7 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
     lookup.bind(filter);
     glUniform1i(filter.uniform("count_steps"), settings_.stats);
     glUniform1i(filter.uniform("append_filled"), settings_.draw_filled_slots_only);
+    glUniform1i(filter.uniform("trust_front_faces"), !pass.back_faces);
     const GLuint draw_command[4] = {0, 1, 0, 0};  // vertex count, instances, first vertex, base instance
     glNamedBufferSubData(t.filled_draw, 0, sizeof draw_command, draw_command);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, t.filled_ids);

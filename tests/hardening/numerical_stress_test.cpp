@@ -400,11 +400,10 @@ TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereRaytr
   eye_on_the_centre_corner(RenderMode::raytrace);
 }
 
-// DISABLED (renderer, for the runtime owner): with the eye inside the box's proxy on a cell corner (fov 90), the SSBVB
-// mode leaves pixels empty whose rays cross a voxel of the box, where raytrace mode covers all 4225: 33 missing
-// looking +x (first: pixel (62, 12), reference depth 0.412), 3 looking -x, 292 looking +z, 27 looking -z, 277
-// looking (1,1,1), 140 looking (-1,0.5,-0.25). Run with --gtest_also_run_disabled_tests.
-TEST(NumericalStress, DISABLED_AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereSsbvb) {
+// The eye inside the box's proxy: the decimated proxy holds inward-facing triangles folded into its faces, so a ray
+// could see a "front" face first and the filter started it past the voxels (33 to 292 pixels per view were empty).
+// With the eye possibly inside the proxy the filter starts every ray at the near plane (ssbvb_filter.comp).
+TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereSsbvb) {
   SKIP_UNDER_SANITIZERS();
   eye_on_the_centre_corner(RenderMode::ssbvb);
 }
@@ -430,11 +429,9 @@ TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItRaytrace) {
   eye_inside_a_voxel(RenderMode::raytrace);
 }
 
-// DISABLED (renderer): with the eye inside an occupied voxel, the SSBVB frame was empty (the geometry shader
-// dropped the eye's own cube, which reaches behind the eye). It now covers the viewport with that cube's
-// billboard, but 23, 58 and 203 of the 4225 pixels are still missing in the three views, as in the cell-corner
-// case above: not yet understood.
-TEST(NumericalStress, DISABLED_AnEyeInsideAVoxelSeesWhatLiesBeyondItSsbvb) {
+// The eye's own cube reaches behind the eye: its billboard covers the viewport (billboard.geom). Its rays must
+// start at the near plane, not at a folded "front" proxy face beyond the cube, as in the cell-corner case above.
+TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItSsbvb) {
   SKIP_UNDER_SANITIZERS();
   eye_inside_a_voxel(RenderMode::ssbvb);
 }

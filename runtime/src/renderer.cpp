@@ -477,6 +477,8 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   }
   end_pass();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL's default depth convention back for whatever else draws in this context (an engine embedding us).
+  glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
   check_gl("shading pass");
   glFinish();
 

@@ -1,6 +1,7 @@
 // A PLY file checked before OpenMesh reads it: OpenMesh's PLY reader trusts what the file says (it loops forever
 // on some headers, and pushes as many corners as a face's count claims), so the header and the body are walked
-// here first, reading each value where OpenMesh 9's reader will.
+// here first, reading each value where OpenMesh 9's reader will. The walk reads the file into memory once more
+// (about as long as OpenMesh's own parse).
 #pragma once
 
 #include <filesystem>

@@ -288,6 +288,11 @@ TEST(HostileFiles, APlyHeaderWithoutEndHeaderIsABadInputNotAHang) {
                          "ent VCGLIB generated\nelement vertex 8\n"
                          "property float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_NE(error_of([&] { import_mesh(path); }).find("line 2"), std::string::npos);
+  // A version >> cannot read as a float (found by fuzz_mesh_openmesh, a hang in OpenMesh's header loop).
+  std::ofstream(path) << "ply\nformat binary_little_endian \xe1"
+                         "1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  EXPECT_NE(error_of([&] { import_mesh(path); }).find(path.string() + ": header: line 2: not a PLY header line"),
+            std::string::npos);
   // A property before any element (found by fuzz_mesh_openmesh: a SEGV in OpenMesh's header parser).
   std::ofstream(path) << "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n";
   EXPECT_NE(error_of([&] { import_mesh(path); }).find("a property before any element"), std::string::npos);

@@ -50,6 +50,25 @@ std::string quoted(std::string text) {
   return "'" + text + "'";
 }
 
+// A whole whitespace-separated token as C++'s >> into a float reads it: [+-] digits [. digits] [e [+-] digits],
+// and within a float's range (beyond it >> fails and the stream reads nothing more).
+bool is_float_token(const std::string& t) {
+  std::size_t i = t[0] == '+' || t[0] == '-' ? 1 : 0;
+  std::size_t digits = 0;
+  while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
+  if (i < t.size() && t[i] == '.')
+    for (++i; i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]));) ++i, ++digits;
+  if (digits == 0) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    std::size_t exponent = 0;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exponent;
+    if (exponent == 0) return false;
+  }
+  return i == t.size() && std::isfinite(std::strtof(t.c_str(), nullptr));
+}
+
 // The header against the PLY grammar (format, comment, obj_info, element NAME COUNT, property TYPE NAME, property
 // list TYPE TYPE NAME, end_header), and what OpenMesh's reader cannot read as the file means it. OpenMesh's header
 // parser loops forever without an end_header line or on a garbled format line, and crashed (SEGV) on a property
@@ -103,7 +122,10 @@ std::optional<std::string> read_header(const std::string& bytes, Header& header)
     if (number == 2 && key != "format") return where + "the PLY header must start with its format line";
     if (key == "property" && header.elements.empty()) return where + "a property before any element";
     if (key == "format") {
-      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+      // The version too: OpenMesh reads it with >> into a float, and where that fails ("\xe11.0", found by
+      // fuzz_mesh_openmesh) its stream reads nothing more and the header loop never meets end_header (a hang).
+      ok = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" || w[1] == "binary_big_endian") &&
+           is_float_token(w[2]);
       if (ok) header.format = w[1];
     } else if (key == "element") {
       ok = w.size() == 3 && w[2].find_first_not_of("0123456789") == std::string::npos && w[2].size() <= 19;
@@ -133,25 +155,6 @@ std::optional<std::string> read_header(const std::string& bytes, Header& header)
     if (!ok) return where + "not a PLY header line: '" + line.substr(0, 80) + "'";
   }
   return "the PLY header has no end_header line";
-}
-
-// A whole whitespace-separated token as C++'s >> into a float reads it: [+-] digits [. digits] [e [+-] digits],
-// and within a float's range (beyond it >> fails and the stream reads nothing more).
-bool is_float_token(const std::string& t) {
-  std::size_t i = t[0] == '+' || t[0] == '-' ? 1 : 0;
-  std::size_t digits = 0;
-  while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++digits;
-  if (i < t.size() && t[i] == '.')
-    for (++i; i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]));) ++i, ++digits;
-  if (digits == 0) return false;
-  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
-    ++i;
-    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
-    std::size_t exponent = 0;
-    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++exponent;
-    if (exponent == 0) return false;
-  }
-  return i == t.size() && std::isfinite(std::strtof(t.c_str(), nullptr));
 }
 
 bool is_integer_token(const std::string& t, bool sign_allowed) {

@@ -45,11 +45,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Mesa's llvmpipe is not ours to sanitize (scripts/test runs the GL tests in the plain build only).
+// The GL frames run under ASan and UBSan too (scripts/test --sanitize), with leak checks off for the test: code
+// llvmpipe compiles at run time leaks a few hundred bytes a process (784 in 14 allocations, from an unknown
+// module, so no suppression can name it). Reads and writes out of bounds and undefined behaviour still fail.
 #if defined(__SANITIZE_ADDRESS__)
-#define SKIP_UNDER_SANITIZERS() GTEST_SKIP() << "GL frames are checked in the plain build (llvmpipe under ASan)"
+#include <sanitizer/lsan_interface.h>
+#define GL_FRAMES_UNDER_SANITIZERS() __lsan::ScopedDisabler no_leak_checks_for_llvmpipe
 #else
-#define SKIP_UNDER_SANITIZERS() (void)0
+#define GL_FRAMES_UNDER_SANITIZERS() (void)0
 #endif
 
 constexpr std::uint32_t kLevel = 6;
@@ -318,7 +321,7 @@ Camera look(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& u
 }
 
 TEST(NumericalStress, RaysAlongEveryAxisWithSignedZeroComponentsMissNoVoxel) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   for (int axis = 0; axis < 3; ++axis)
@@ -336,7 +339,7 @@ TEST(NumericalStress, RaysAlongEveryAxisWithSignedZeroComponentsMissNoVoxel) {
 }
 
 TEST(NumericalStress, RaysAlongCellEdgesAndDiagonalsMissNoVoxel) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const double cell = cell_world();
@@ -359,7 +362,7 @@ TEST(NumericalStress, RaysAlongCellEdgesAndDiagonalsMissNoVoxel) {
 }
 
 TEST(NumericalStress, GrazingRaysAlongAVoxelFaceMissNoVoxel) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const ReferenceObject ref(box_package(), kLevel, glm::dmat4(1));
   const glm::dvec3 centre = ref.centre_world();
@@ -396,7 +399,7 @@ void eye_on_the_centre_corner(RenderMode mode) {
 }
 
 TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereRaytrace) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   eye_on_the_centre_corner(RenderMode::raytrace);
 }
 
@@ -404,7 +407,7 @@ TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereRaytr
 // could see a "front" face first and the filter started it past the voxels (33 to 292 pixels per view were empty).
 // With the eye possibly inside the proxy the filter starts every ray at the near plane (ssbvb_filter.comp).
 TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereSsbvb) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   eye_on_the_centre_corner(RenderMode::ssbvb);
 }
 
@@ -425,19 +428,19 @@ void eye_inside_a_voxel(RenderMode mode) {
 }
 
 TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItRaytrace) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   eye_inside_a_voxel(RenderMode::raytrace);
 }
 
 // The eye's own cube reaches behind the eye: its billboard covers the viewport (billboard.geom). Its rays must
 // start at the near plane, not at a folded "front" proxy face beyond the cube, as in the cell-corner case above.
 TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItSsbvb) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   eye_inside_a_voxel(RenderMode::ssbvb);
 }
 
 TEST(NumericalStress, TinyHugeAndFarObjectsRenderAsAtUnitScale) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const std::pair<const char*, glm::dmat4> placements[] = {
@@ -457,7 +460,7 @@ TEST(NumericalStress, TinyHugeAndFarObjectsRenderAsAtUnitScale) {
 }
 
 TEST(NumericalStress, FieldsOfViewOf1And170DegreesMissNoVoxel) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const glm::dvec3 direction = glm::normalize(glm::dvec3(0.4, 0.3, 1));
@@ -474,7 +477,7 @@ TEST(NumericalStress, FieldsOfViewOf1And170DegreesMissNoVoxel) {
 // clipped the near box away (688 of its 884 pixels empty in both modes); reversed-Z float depth (camera.h) keeps
 // the same relative precision at any distance and allows a near plane of far * 1e-7.
 TEST(NumericalStress, ADepthRangeOf1e6KeepsNearAndFarObjectsExact) {
-  SKIP_UNDER_SANITIZERS();
+  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   // A box 2 units from the eye on the left, and one scaled by 2e5 about 1e6 away on the right.

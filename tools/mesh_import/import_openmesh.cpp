@@ -15,6 +15,7 @@
 #include <sstream>
 #include <vector>
 
+#include "tools/mesh_import/file_problem.h"
 #include "tools/mesh_import/import_internal.h"
 #include "tools/mesh_import/ply_check.h"
 #include "vxp/formats/error.h"
@@ -182,20 +183,6 @@ struct QuietOpenMesh {
   }
 };
 
-// What is wrong with an OFF file, and where: an element ("header", "vertex 7", "face 2") and what was expected.
-struct OffProblem {
-  std::string where;
-  std::string what;
-};
-
-// A piece of the file for a message: at most 40 bytes, bytes that are not printable ASCII as '?'.
-std::string quoted(std::string text) {
-  if (text.size() > 40) text = text.substr(0, 40) + "...";
-  for (auto& c : text)
-    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-  return "'" + text + "'";
-}
-
 // OpenMesh's OFF reader trusts every count in the file. It reserves and loops over the header's vertex and face
 // counts even after the file has ended ("OFF\n4000000000 4000000000 0" with three vertices hung; assimp's
 // invalid/OutOfMemory.off ran out of memory), and it pushes as many corner indices as a face's count says before
@@ -208,13 +195,9 @@ std::string quoted(std::string text) {
 // the file and a copy of it in memory. Returns nothing when the file is consistent, or when its first line is not one
 // OpenMesh reads
 // ([ST][C][N]OFF [BINARY]; OpenMesh then refuses the file itself).
-std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
+std::optional<FileProblem> off_problem(const std::filesystem::path& path, std::uintmax_t file_bytes) {
   // The file is read into memory: tellg on an ifstream costs a system call (50x slower than the parse itself).
-  std::string bytes;
-  {
-    std::ifstream file(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-  }
+  std::string bytes = file_contents(path);
   file_bytes = std::min<std::uintmax_t>(file_bytes, bytes.size());
   std::istringstream in(std::move(bytes));
   std::string first;
@@ -251,16 +234,17 @@ std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::ui
   unsigned int vertices = 0, faces = 0, edges = 0;
   if (binary) {
     if (!read_u32(vertices) || !read_u32(faces) || !read_u32(edges))
-      return OffProblem{"header", "the file ends before the vertex, face and edge counts"};
+      return FileProblem{"header", "the file ends before the vertex, face and edge counts"};
   } else {
     const std::streamoff at = in.tellg();
     if (!(in >> vertices >> faces >> edges))
-      return OffProblem{"header", "expected the vertex, face and edge counts (each below 2^32), found " + found_at(at)};
+      return FileProblem{"header",
+                         "expected the vertex, face and edge counts (each below 2^32), found " + found_at(at)};
   }
   if (vertices > file_bytes || faces > file_bytes - vertices)
-    return OffProblem{"header", "the header claims " + std::to_string(vertices) + " vertices and " +
-                                    std::to_string(faces) + " faces; the file has " + std::to_string(file_bytes) +
-                                    " bytes"};
+    return FileProblem{"header", "the header claims " + std::to_string(vertices) + " vertices and " +
+                                     std::to_string(faces) + " faces; the file has " + std::to_string(file_bytes) +
+                                     " bytes"};
 
   // Vertices. ASCII: 3 numbers, 3 more with N, then the rest of the line. Binary: 4-byte values, as OpenMesh reads
   // them with the options import_openmesh passes (integer colours without alpha): the position, the normal (N),
@@ -284,7 +268,7 @@ std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::ui
       if (ok) std::getline(in, rest);  // colours, texture coordinates: OpenMesh parses this line apart
     }
     if (!ok)
-      return OffProblem{
+      return FileProblem{
           "vertex " + std::to_string(i),
           "expected " + expected_vertex + ", found " + (binary ? std::string("the end of the file") : found_at(at))};
   }
@@ -297,27 +281,27 @@ std::optional<OffProblem> off_problem(const std::filesystem::path& path, std::ui
     const std::streamoff at = in.tellg();
     unsigned int corners = 0;
     if (binary ? !read_u32(corners) : !(in >> corners))
-      return OffProblem{
+      return FileProblem{
           where, "expected its corner count, found " + (binary ? std::string("the end of the file") : found_at(at))};
     const std::uintmax_t after = left(), room = after / corner_bytes;
     if (corners > room) {
       const std::string text = binary ? std::to_string(corners) : found_at(at);
-      return OffProblem{where, "the corner count " + text + " reads as " + std::to_string(corners) + " corners; the " +
-                                   std::to_string(after) + " bytes after it hold at most " + std::to_string(room) +
-                                   " (" + std::to_string(corner_bytes) + " bytes a corner)"};
+      return FileProblem{where, "the corner count " + text + " reads as " + std::to_string(corners) + " corners; the " +
+                                    std::to_string(after) + " bytes after it hold at most " + std::to_string(room) +
+                                    " (" + std::to_string(corner_bytes) + " bytes a corner)"};
     }
     for (unsigned int k = 0; k < corners; ++k) {
       const std::streamoff corner_at = in.tellg();
       unsigned int index;
       if (binary ? !read_u32(index) : !(in >> index))
-        return OffProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
-                                     ": expected a vertex index, found " +
-                                     (binary ? std::string("the end of the file") : found_at(corner_at))};
+        return FileProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
+                                      ": expected a vertex index, found " +
+                                      (binary ? std::string("the end of the file") : found_at(corner_at))};
     }
     if (color && binary) {
       char skip[12];
       if (!in.read(skip, 12))
-        return OffProblem{where, "expected its colour (3 4-byte integers), found the end of the file"};
+        return FileProblem{where, "expected its colour (3 4-byte integers), found the end of the file"};
     } else if (color) {
       std::string rest;
       std::getline(in, rest);  // OpenMesh parses the colour from the rest of the line

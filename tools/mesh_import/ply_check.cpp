@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -40,14 +38,6 @@ std::size_t type_bytes(const std::string& t) {
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
   if (t == "double" || t == "float64") return 8;
   return 4;
-}
-
-// A piece of the file for a message: at most 40 bytes, bytes that are not printable ASCII as '?'.
-std::string quoted(std::string text) {
-  if (text.size() > 40) text = text.substr(0, 40) + "...";
-  for (auto& c : text)
-    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
-  return "'" + text + "'";
 }
 
 // A whole whitespace-separated token as C++'s >> into a float reads it: [+-] digits [. digits] [e [+-] digits],
@@ -168,7 +158,7 @@ bool is_integer_token(const std::string& t, bool sign_allowed) {
 // value must be a number of its property's kind, so that every extraction takes the whole token: "-1.000000" read
 // as a corner count is 4294967295 corners, and OpenMesh pushed that many before the importer saw the face
 // (std::bad_alloc, found by fuzz_mesh_openmesh). A count must also fit in the bytes that follow it.
-std::optional<PlyProblem> ascii_body_problem(const std::string& bytes, const Header& header) {
+std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const Header& header) {
   std::size_t at = header.ascii_body;
   auto next_token = [&](std::string& token, std::size_t& token_at) {
     while (at < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[at]))) ++at;
@@ -184,28 +174,28 @@ std::optional<PlyProblem> ascii_body_problem(const std::string& bytes, const Hea
       const std::string where = element.name + " " + std::to_string(i);
       for (const Property& p : element.properties) {
         const std::string what = p.list ? "its corner count" : "property '" + p.name + "' (" + p.type + ")";
-        if (!next_token(token, token_at)) return PlyProblem{where, "expected " + what + ", found the end of the file"};
+        if (!next_token(token, token_at)) return FileProblem{where, "expected " + what + ", found the end of the file"};
         if (!p.list) {
           const bool ok = is_float_type(p.type) ? is_float_token(token) : is_integer_token(token, true);
           if (!ok)
-            return PlyProblem{where, "expected " + what +
-                                         (is_float_type(p.type) ? ", a number a float holds" : ", an integer") +
-                                         ", found " + quoted(token)};
+            return FileProblem{where, "expected " + what +
+                                          (is_float_type(p.type) ? ", a number a float holds" : ", an integer") +
+                                          ", found " + quoted(token)};
           continue;
         }
         if (!is_integer_token(token, false))
-          return PlyProblem{where, "expected its corner count, found " + quoted(token)};
+          return FileProblem{where, "expected its corner count, found " + quoted(token)};
         const std::uint64_t corners = std::strtoull(token.c_str(), nullptr, 10);
         const std::uint64_t after = bytes.size() - at, room = after / 2;  // a separator and a digit a corner
         if (corners > room)
-          return PlyProblem{where, "the corner count " + quoted(token) + " reads as " + std::to_string(corners) +
-                                       " corners; the " + std::to_string(after) + " bytes after it hold at most " +
-                                       std::to_string(room) + " (2 bytes a corner)"};
+          return FileProblem{where, "the corner count " + quoted(token) + " reads as " + std::to_string(corners) +
+                                        " corners; the " + std::to_string(after) + " bytes after it hold at most " +
+                                        std::to_string(room) + " (2 bytes a corner)"};
         for (std::uint64_t k = 0; k < corners; ++k) {
           if (!next_token(token, token_at) || !is_integer_token(token, false))
-            return PlyProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
-                                         ": expected a vertex index, found " +
-                                         (token.empty() ? std::string("the end of the file") : quoted(token))};
+            return FileProblem{where, "corner " + std::to_string(k) + " of " + std::to_string(corners) +
+                                          ": expected a vertex index, found " +
+                                          (token.empty() ? std::string("the end of the file") : quoted(token))};
         }
       }
     }
@@ -217,7 +207,7 @@ std::optional<PlyProblem> ascii_body_problem(const std::string& bytes, const Hea
 // The body of a binary file: fixed-size vertices (and other elements before the faces) against the bytes left,
 // then each face's corner count, read in the file's byte order as OpenMesh's readInteger does, against the bytes
 // after it.
-std::optional<PlyProblem> binary_body_problem(const std::string& bytes, const Header& header) {
+std::optional<FileProblem> binary_body_problem(const std::string& bytes, const Header& header) {
   const bool big_endian = header.format == "binary_big_endian";
   std::size_t at = std::min(header.binary_body, bytes.size());
   auto read_count = [&](const std::string& type, std::uint64_t& value) {
@@ -242,9 +232,9 @@ std::optional<PlyProblem> binary_body_problem(const std::string& bytes, const He
       for (const Property& p : element.properties) size += type_bytes(p.type);
       const std::uint64_t left = bytes.size() - at;
       if (size > 0 && element.count > left / size)
-        return PlyProblem{element.name, "the header claims " + std::to_string(element.count) + " of " +
-                                            std::to_string(size) + " bytes each; the " + std::to_string(left) +
-                                            " bytes left hold at most " + std::to_string(left / size)};
+        return FileProblem{element.name, "the header claims " + std::to_string(element.count) + " of " +
+                                             std::to_string(size) + " bytes each; the " + std::to_string(left) +
+                                             " bytes left hold at most " + std::to_string(left / size)};
       at += element.count * size;
       continue;
     }
@@ -253,18 +243,19 @@ std::optional<PlyProblem> binary_body_problem(const std::string& bytes, const He
       for (const Property& p : element.properties) {
         if (!p.list) {
           if (bytes.size() - at < type_bytes(p.type))
-            return PlyProblem{where, "expected property '" + p.name + "', found the end of the file"};
+            return FileProblem{where, "expected property '" + p.name + "', found the end of the file"};
           at += type_bytes(p.type);
           continue;
         }
         std::uint64_t corners = 0;
         if (!read_count(p.count_type, corners))
-          return PlyProblem{where, "expected its corner count, found the end of the file"};
+          return FileProblem{where, "expected its corner count, found the end of the file"};
         const std::uint64_t after = bytes.size() - at, size = type_bytes(p.type);
         if (corners > after / size)
-          return PlyProblem{where, "the corner count reads as " + std::to_string(corners) + " corners; the " +
-                                       std::to_string(after) + " bytes after it hold at most " +
-                                       std::to_string(after / size) + " (" + std::to_string(size) + " bytes a corner)"};
+          return FileProblem{where, "the corner count reads as " + std::to_string(corners) + " corners; the " +
+                                        std::to_string(after) + " bytes after it hold at most " +
+                                        std::to_string(after / size) + " (" + std::to_string(size) +
+                                        " bytes a corner)"};
         at += corners * size;
       }
     }
@@ -275,19 +266,15 @@ std::optional<PlyProblem> binary_body_problem(const std::string& bytes, const He
 
 }  // namespace
 
-std::optional<PlyProblem> ply_problem(const std::filesystem::path& path) {
-  std::string bytes;
-  {
-    std::ifstream file(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-  }
+std::optional<FileProblem> ply_problem(const std::filesystem::path& path) {
+  const std::string bytes = file_contents(path);
   // OpenMesh reads a file whose first line is "ply" or "PLY" (after trimming); anything else it refuses itself.
   std::string first = bytes.substr(0, bytes.find('\n'));
   while (!first.empty() && std::isspace(static_cast<unsigned char>(first.back()))) first.pop_back();
   const std::size_t lead = first.find_first_not_of(" \t");
   if (lead == std::string::npos || (first.substr(lead) != "ply" && first.substr(lead) != "PLY")) return std::nullopt;
   Header header;
-  if (auto problem = read_header(bytes, header)) return PlyProblem{"header", *problem};
+  if (auto problem = read_header(bytes, header)) return FileProblem{"header", *problem};
   return header.format == "ascii" ? ascii_body_problem(bytes, header) : binary_body_problem(bytes, header);
 }
 

@@ -8,15 +8,11 @@
 #include <optional>
 #include <string>
 
+#include "tools/mesh_import/file_problem.h"
+
 namespace vxp::detail {
 
-// What is wrong, and where: "header", "vertex 7", "face 2".
-struct PlyProblem {
-  std::string where;
-  std::string what;
-};
-
 // Nothing for a PLY file OpenMesh reads as the file means it (or a file that is not PLY: OpenMesh refuses it).
-std::optional<PlyProblem> ply_problem(const std::filesystem::path& path);
+std::optional<FileProblem> ply_problem(const std::filesystem::path& path);
 
 }  // namespace vxp::detail

@@ -12,6 +12,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "command.h"
+#include "tools/common/heap_settings.h"
 #include "tools/render/frame_comparison.h"
 #include "tools/render/frame_output.h"
 #include "tools/render/reference_mesh.h"
@@ -250,6 +251,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
   check_image_path("-o", o.output, false);
   if (!o.aux.empty()) check_image_path("--aux", o.aux, true);
 
+  fix_heap_mmap_threshold();  // streaming churns level-sized blocks (tools/common/heap_settings.h)
   GlContext context;
   if (global.verbose)
     std::fprintf(stderr, "vxp render: %s, %s, OpenGL %s (EGL %s platform; sparse textures: %s)\n",

@@ -22,7 +22,7 @@ vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
-  SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
+  SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/heap_settings_test.cpp LIBS vxp_inspect vxp_tool_common)
 # The scene file parser, without GL (so it runs under the sanitizers with the tools tests).
 vxp_add_test(scene_file_tests LABEL tools SOURCES render/scene_file_test.cpp LIBS vxp_render_tools)
 

@@ -112,8 +112,9 @@ TEST(HostileFiles, TheMalformedAssimpGltfFilesAreEachAClearErrorOrACountedSkip) 
       {"wrongTypes/badArray.gltf", "badArray.gltf"},
   };
   for (const auto& [file, says] : refused) {
-    const std::string message = error_of([&] { import_mesh(dir / file); });
-    EXPECT_NE(message.find((dir / file).string()), std::string::npos) << message;
+    const std::filesystem::path path = dir / file;  // a lambda cannot capture a structured binding (C++17, clang 14)
+    const std::string message = error_of([&] { import_mesh(path); });
+    EXPECT_NE(message.find(path.string()), std::string::npos) << message;
     EXPECT_NE(message.find(says), std::string::npos) << message;
   }
   // Infinite positions: imported, and the voxelizer skips and counts the triangles that have them.

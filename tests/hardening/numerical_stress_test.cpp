@@ -27,6 +27,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "sanitizers.h"
 #include "tests/voxelize/analytic_meshes.h"
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
@@ -48,7 +49,7 @@ namespace fs = std::filesystem;
 // The GL frames run under ASan and UBSan too (scripts/test --sanitize), with leak checks off for the test: code
 // llvmpipe compiles at run time leaks a few hundred bytes a process (784 in 14 allocations, from an unknown
 // module, so no suppression can name it). Reads and writes out of bounds and undefined behaviour still fail.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(VXP_UNDER_ASAN)
 #include <sanitizer/lsan_interface.h>
 #define GL_FRAMES_UNDER_SANITIZERS() __lsan::ScopedDisabler no_leak_checks_for_llvmpipe
 #else

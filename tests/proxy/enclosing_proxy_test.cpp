@@ -97,4 +97,26 @@ TEST(EnclosingProxy, ATorusProxyKeepsTheHoleAndEnclosesEveryVoxelCorner) {
   EXPECT_LT(winding_number(proxy, {centre[0] * h - 1, centre[1] * h - 1, centre[2] * h - 1}), 0.5);
 }
 
+// An axis-aligned box is where uniform meshing hurts most (large flat faces of tiny quads, every one a collapse the
+// Hausdorff bound re-checks): the adaptive mesh must start the decimation much smaller and end as tight, enclosing.
+TEST(EnclosingProxy, AnAxisAlignedBoxIsMeshedAdaptivelyAndEndsAsTightAsUniformly) {
+  VoxelizeOptions options;
+  options.level = 6;
+  const VoxelGridSet grids = voxelize(test::box({-0.8, -0.7, -0.6}, {0.8, 0.7, 0.6}), options, "box");
+  const auto points = finest_records(grids);
+  ProxyReport adaptive, uniform;
+  const ProxyMesh proxy = build_enclosing_proxy(points, 6, {.proxy_level = 6, .target_triangles = 500}, &adaptive);
+  // Undecimated, uniformly meshed: the most faithful mesh of the dilated cells (and its decimation is the slow case).
+  build_enclosing_proxy(points, 6, {.proxy_level = 6, .target_triangles = 0, .mesh_adaptivity = 0}, &uniform);
+  EXPECT_EQ(adaptive.mesh_adaptivity, ProxyOptions{}.mesh_adaptivity);
+  EXPECT_EQ(uniform.mesh_adaptivity, 0.0);
+  EXPECT_LT(adaptive.triangles_before_decimation * 3, uniform.triangles_before_decimation);
+  EXPECT_TRUE(adaptive.decimated);
+  EXPECT_EQ(adaptive.margin, uniform.margin);
+  EXPECT_LT(adaptive.volume, uniform.volume * 1.01);
+  EXPECT_GT(adaptive.volume, uniform.volume * 0.97);
+  EXPECT_TRUE(is_closed_and_consistently_oriented(proxy));
+  expect_encloses_every_corner(proxy, points, 6);
+}
+
 TEST(EnclosingProxy, NoPointsIsBadInput) { EXPECT_THROW(build_enclosing_proxy({}, 5, {}), Error); }

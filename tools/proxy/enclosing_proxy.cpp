@@ -114,8 +114,9 @@ std::vector<glm::u32vec3> component_representatives(const Occupancy& o) {
   return representatives;
 }
 
-// Meshes the dilated occupancy: a closed mesh in normalized coordinates.
-ProxyMesh mesh_occupancy(const Occupancy& o, std::uint32_t margin) {
+// Meshes the dilated occupancy: a closed mesh in normalized coordinates. `adaptivity` (volumeToMesh's, 0..1) merges
+// the cells of flat regions into larger polygons.
+ProxyMesh mesh_occupancy(const Occupancy& o, std::uint32_t margin, double adaptivity) {
   const double h = 2.0 / o.cells;
   auto mask = openvdb::MaskGrid::create();
   auto transform = openvdb::math::Transform::createLinearTransform(h);
@@ -128,7 +129,7 @@ ProxyMesh mesh_occupancy(const Occupancy& o, std::uint32_t margin) {
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*sdf, points, triangles, quads, 0.0, 0.0);
+  openvdb::tools::volumeToMesh(*sdf, points, triangles, quads, /*isovalue=*/0.0, adaptivity);
   ProxyMesh mesh;
   for (const auto& p : points) mesh.positions.push_back({p.x(), p.y(), p.z()});
   for (const auto& t : triangles) mesh.triangles.push_back({t.x(), t.y(), t.z()});
@@ -256,32 +257,40 @@ ProxyMesh build_enclosing_proxy(std::span<const PointRecord> points, std::uint32
   Occupancy occupancy = occupancy_of(points, level, c);
   fill_interior(occupancy);
   const double cell = 2.0 / occupancy.cells;
-  for (std::uint32_t margin = std::max(1u, options.margin); margin <= options.margin + 3; ++margin) {
-    ProxyMesh full = mesh_occupancy(occupancy, margin);
-    orient_outward(full);
-    if (!encloses(full, occupancy)) continue;
-    ProxyMesh best = full;
-    bool decimated = false;
-    if (options.target_triangles > 0 && full.triangles.size() > options.target_triangles)
-      for (double tolerance : {0.5 * cell * margin, 0.25 * cell * margin}) {
-        ProxyMesh reduced = decimate(full, options.target_triangles, tolerance);
-        orient_outward(reduced);
-        if (encloses(reduced, occupancy)) {
-          best = std::move(reduced);
-          decimated = true;
-          break;
+  // Adaptive meshing first: it leaves the decimater 3.5 to 8.5 times fewer triangles (an axis-aligned box at proxy
+  // level 6: 42,800 uniform, 5,030 adaptive), which is most of this stage's time, since the Hausdorff bound re-checks
+  // every collapsed point at each collapse. Where the adaptive mesh cuts into an occupied cell, the uniform one is
+  // tried at the same margin before the margin grows.
+  std::vector<double> adaptivities = {options.mesh_adaptivity};
+  if (options.mesh_adaptivity > 0) adaptivities.push_back(0.0);
+  for (std::uint32_t margin = std::max(1u, options.margin); margin <= options.margin + 3; ++margin)
+    for (const double adaptivity : adaptivities) {
+      ProxyMesh full = mesh_occupancy(occupancy, margin, adaptivity);
+      orient_outward(full);
+      if (!encloses(full, occupancy)) continue;
+      ProxyMesh best = full;
+      bool decimated = false;
+      if (options.target_triangles > 0 && full.triangles.size() > options.target_triangles)
+        for (double tolerance : {0.5 * cell * margin, 0.25 * cell * margin}) {
+          ProxyMesh reduced = decimate(full, options.target_triangles, tolerance);
+          orient_outward(reduced);
+          if (encloses(reduced, occupancy)) {
+            best = std::move(reduced);
+            decimated = true;
+            break;
+          }
         }
+      if (report) {
+        report->proxy_level = c;
+        report->margin = margin;
+        report->mesh_adaptivity = adaptivity;
+        report->triangles_before_decimation = full.triangles.size();
+        report->triangles = best.triangles.size();
+        report->volume = signed_volume(best);
+        report->decimated = decimated;
       }
-    if (report) {
-      report->proxy_level = c;
-      report->margin = margin;
-      report->triangles_before_decimation = full.triangles.size();
-      report->triangles = best.triangles.size();
-      report->volume = signed_volume(best);
-      report->decimated = decimated;
+      return best;
     }
-    return best;
-  }
   throw Error(ErrorKind::environment,
               "could not build an enclosing proxy (margin up to " + std::to_string(options.margin + 3) + " cells)");
 }

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
+#include "tools/proxy/enclosing_proxy.h"
 #include "vxp/formats/package_reader.h"
 
 namespace {
@@ -207,18 +208,27 @@ TEST(BatchConvert, TwoInputsWithTheSameStemAreAUsageError) {
 TEST(BatchConvert, AManifestOfInputsGivesEachItsOwnParameters) {
   const fs::path dir = vxp::test::scratch_dir();
   write_meshes(dir, 2);
-  std::ofstream(dir / "work.jsonl") << R"({"input": "mesh0.obj", "parameters": {"level": 5, "proxy_level": 4}})"
-                                    << "\n"
-                                    << R"({"input": "mesh1.obj", "output": "other/name.vxp"})"
-                                    << "\n";
+  std::ofstream(dir / "work.jsonl")
+      << R"({"input": "mesh0.obj", "parameters": {"level": 5, "proxy_level": 4, "proxy_adaptivity": 0}})"
+      << "\n"
+      << R"({"input": "mesh1.obj", "output": "other/name.vxp"})"
+      << "\n";
   const CommandResult run = vxp_run("convert " + (dir / "work.jsonl").string() + " -o " + (dir / "out/").string() +
                                     " --level 6 --proxy-level 4 --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
   EXPECT_EQ(summary["items"][0]["parameters"]["level"], 5);
   EXPECT_EQ(summary["items"][1]["parameters"]["level"], 6);
+  EXPECT_EQ(summary["items"][0]["parameters"]["proxy_adaptivity"], 0.0);
+  EXPECT_EQ(summary["items"][1]["parameters"]["proxy_adaptivity"], vxp::ProxyOptions{}.mesh_adaptivity);
   EXPECT_TRUE(package_verifies(dir / "out" / "mesh0.vxp"));
   EXPECT_TRUE(package_verifies(dir / "other" / "name.vxp"));
+  // A parameter out of its range is refused up front, naming the item and the field.
+  std::ofstream(dir / "bad.jsonl") << R"({"input": "mesh0.obj", "parameters": {"level": 5, "proxy_adaptivity": 2}})"
+                                   << "\n";
+  const CommandResult bad = vxp_run("convert " + (dir / "bad.jsonl").string() + " -o " + (dir / "out2/").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("parameters.proxy_adaptivity"), std::string::npos) << bad.err;
 }
 
 TEST(BatchConvert, AKilledBatchLeavesNoPartialPackageAndARerunFinishesIt) {

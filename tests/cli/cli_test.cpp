@@ -139,11 +139,20 @@ TEST(Cli, TheStagesRunOneByOneMakeAPackageThatVerifies) {
   ASSERT_EQ(vxp_run("extract-lod-points " + vdb + " -o " + package + " --codec none").exit_code, 0);
   const CommandResult bake = vxp_run("bake-lookup " + package + " --page-size 32x32x16");
   ASSERT_EQ(bake.exit_code, 0) << bake.err;
-  const CommandResult proxy = vxp_run("simplify-proxy " + package + " --proxy-level 4 --proxy-triangles 100");
+  EXPECT_EQ(vxp_run("simplify-proxy " + package + " --proxy-adaptivity 1.5").exit_code, 1);
+  const CommandResult proxy =
+      vxp_run("simplify-proxy " + package + " --proxy-level 4 --proxy-triangles 100 --proxy-adaptivity 0");
   ASSERT_EQ(proxy.exit_code, 0) << proxy.err;
   ASSERT_EQ(vxp_run("inspect " + package + " --extract proxy -o " + (dir / "proxy.obj").string()).exit_code, 0);
   EXPECT_TRUE(std::filesystem::file_size(dir / "proxy.obj") > 0);
   EXPECT_EQ(vxp_run("inspect --verify " + package).exit_code, 0);
+  // The options given are the ones the package records.
+  const auto metadata = dir / "metadata.json";
+  ASSERT_EQ(vxp_run("inspect " + package + " --extract metadata -o " + metadata.string()).exit_code, 0);
+  const auto record = nlohmann::json::parse(std::ifstream(metadata))["stages"]["simplify-proxy"];
+  EXPECT_EQ(record["parameters"]["proxy_level"], 4);
+  EXPECT_EQ(record["parameters"]["mesh_adaptivity"], 0.0);
+  EXPECT_EQ(record["result"]["mesh_adaptivity"], 0.0);
 }
 
 TEST(Cli, StageErrorsHaveTheirExitCodes) {

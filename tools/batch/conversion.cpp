@@ -32,7 +32,8 @@ nlohmann::json to_json(const ConversionParameters& p) {
           {"lookup_codec", pkg::codec_name(p.lookup.codec)},
           {"proxy_level", p.proxy.proxy_level},
           {"proxy_triangles", p.proxy.target_triangles},
-          {"proxy_margin", p.proxy.margin}};
+          {"proxy_margin", p.proxy.margin},
+          {"proxy_adaptivity", p.proxy.mesh_adaptivity}};
 }
 
 ConversionParameters conversion_parameters_from_json(const nlohmann::json& json, const std::string& where) {
@@ -77,6 +78,11 @@ ConversionParameters conversion_parameters_from_json(const nlohmann::json& json,
   unsigned_field("proxy_level", p.proxy.proxy_level, false);
   unsigned_field("proxy_triangles", p.proxy.target_triangles, false);
   unsigned_field("proxy_margin", p.proxy.margin, false);
+  if (const auto it = json.find("proxy_adaptivity"); it != json.end()) {
+    if (!it->is_number() || it->get<double>() < 0 || it->get<double>() > 1)
+      throw_bad_input(where, "parameters.proxy_adaptivity", "expected a number in [0, 1]");
+    p.proxy.mesh_adaptivity = it->get<double>();
+  }
   return p;
 }
 

@@ -23,6 +23,12 @@ void add_proxy_options(CLI::App& sub, ProxyOptions& proxy) {
   sub.add_option("--proxy-margin", proxy.margin, "Dilation in proxy-level cells before meshing")
       ->capture_default_str()
       ->check(CLI::Range(1, 4));
+  sub.add_option(
+         "--proxy-adaptivity", proxy.mesh_adaptivity,
+         "Meshing adaptivity tried before uniform meshing (0: uniform only; higher: fewer triangles to decimate,"
+         " more often refused for cutting into the voxels)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 LookupOptions lookup_options(const std::string& page_size, std::uint32_t block_size) {

@@ -23,11 +23,11 @@ vxp_add_test(runtime_tests LABEL runtime
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/heap_settings_test.cpp LIBS vxp_inspect vxp_tool_common)
-# The scene file parser, without GL (so it runs under the sanitizers with the tools tests).
+# The scene file parser, without GL (so it runs with the tools tests, leak checks on under the sanitizers).
 vxp_add_test(scene_file_tests LABEL tools SOURCES render/scene_file_test.cpp LIBS vxp_render_tools)
 
-# vxp render through the command line: labelled `render` with the GL suites, which the sanitizer run leaves out
-# (an ASan-built vxp drives Mesa's llvmpipe, which is not ours to sanitize and reports its own leaks).
+# vxp render through the command line: labelled `render` with the GL suites, which the sanitizer run takes without
+# leak checks (scripts/test).
 vxp_add_test(render_cli_tests LABEL render SOURCES cli/render_cli_test.cpp LIBS vxp_openimageio)
 target_compile_definitions(render_cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(render_cli_tests vxp)

@@ -29,8 +29,8 @@ struct ConversionParameters {
 
 // The parameters as one flat JSON object (the manifest's "parameters", metadata stage "convert"):
 // {"level", "texture", "codec", "page_size": [x, y, z], "block_size", "lookup_codec", "proxy_level",
-// "proxy_triangles", "proxy_margin", "proxy_adaptivity"}. Every field is always written, so two objects compare equal exactly
-// when the parameters are the same.
+// "proxy_triangles", "proxy_margin", "proxy_adaptivity"}. Every field is always written, so two objects compare
+// equal exactly when the parameters are the same.
 nlohmann::json to_json(const ConversionParameters& parameters);
 // Missing fields take their defaults (a hand-written manifest may give only "level"); `level` is required.
 // Throws vxp::Error (bad_input) naming `where` and the field that is wrong.

@@ -76,7 +76,8 @@ target_compile_definitions(batch_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(batch_tests vxp)
 # Hardening (issue 8): malformed and hostile files, outputs that cannot be written, and the numerical stress suite
 # (the renderer's march and the voxelizer against double-precision references written in the tests).
-# Both sanitizer runs (scripts/test --sanitize, --sanitize-cpu) include it, leak checks on except in its GL frames (llvmpipe leaks).
+# Both sanitizer runs (scripts/test --sanitize, --sanitize-cpu) include it, leak checks on except in its GL frames
+# (llvmpipe leaks).
 vxp_add_test(hardening_tests LABEL hardening
   SOURCES hardening/hostile_files_test.cpp hardening/numerical_stress_test.cpp voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import vxp_inspect zstd::libzstd_shared)

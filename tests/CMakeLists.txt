@@ -26,8 +26,8 @@ vxp_add_test(cli_tests LABEL tools
 # The scene file parser, without GL (so it runs with the tools tests, leak checks on under the sanitizers).
 vxp_add_test(scene_file_tests LABEL tools SOURCES render/scene_file_test.cpp LIBS vxp_render_tools)
 
-# vxp render through the command line: labelled `render` with the GL suites, which `scripts/test --sanitize` runs
-# without leak checks and `--sanitize-cpu` (CI) leaves out.
+# vxp render through the command line: labelled `render` with the GL suites, which `scripts/test --sanitize` (CI)
+# runs and `--sanitize-cpu` leaves out.
 vxp_add_test(render_cli_tests LABEL render SOURCES cli/render_cli_test.cpp LIBS vxp_openimageio)
 target_compile_definitions(render_cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(render_cli_tests vxp)
@@ -76,8 +76,7 @@ target_compile_definitions(batch_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(batch_tests vxp)
 # Hardening (issue 8): malformed and hostile files, outputs that cannot be written, and the numerical stress suite
 # (the renderer's march and the voxelizer against double-precision references written in the tests).
-# Both sanitizer runs (scripts/test --sanitize, --sanitize-cpu) include it, leak checks on except in its GL frames
-# (llvmpipe leaks).
+# Both sanitizer runs (scripts/test --sanitize, --sanitize-cpu) include it, with leak checks like every suite.
 vxp_add_test(hardening_tests LABEL hardening
   SOURCES hardening/hostile_files_test.cpp hardening/numerical_stress_test.cpp voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import vxp_inspect zstd::libzstd_shared)

@@ -27,7 +27,6 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "sanitizers.h"
 #include "tests/voxelize/analytic_meshes.h"
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
@@ -45,16 +44,6 @@ namespace vxp::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The GL frames run under ASan and UBSan too (scripts/test --sanitize), with leak checks off for the test: code
-// llvmpipe compiles at run time leaks a few hundred bytes a process (784 in 14 allocations, from an unknown
-// module, so no suppression can name it). Reads and writes out of bounds and undefined behaviour still fail.
-#if defined(VXP_UNDER_ASAN)
-#include <sanitizer/lsan_interface.h>
-#define GL_FRAMES_UNDER_SANITIZERS() __lsan::ScopedDisabler no_leak_checks_for_llvmpipe
-#else
-#define GL_FRAMES_UNDER_SANITIZERS() (void)0
-#endif
 
 constexpr std::uint32_t kLevel = 6;
 constexpr int kSize = 65;  // odd: the centre pixel's ray is the view axis
@@ -322,7 +311,6 @@ Camera look(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& u
 }
 
 TEST(NumericalStress, RaysAlongEveryAxisWithSignedZeroComponentsMissNoVoxel) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   for (int axis = 0; axis < 3; ++axis)
@@ -340,7 +328,6 @@ TEST(NumericalStress, RaysAlongEveryAxisWithSignedZeroComponentsMissNoVoxel) {
 }
 
 TEST(NumericalStress, RaysAlongCellEdgesAndDiagonalsMissNoVoxel) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const double cell = cell_world();
@@ -363,7 +350,6 @@ TEST(NumericalStress, RaysAlongCellEdgesAndDiagonalsMissNoVoxel) {
 }
 
 TEST(NumericalStress, GrazingRaysAlongAVoxelFaceMissNoVoxel) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const ReferenceObject ref(box_package(), kLevel, glm::dmat4(1));
   const glm::dvec3 centre = ref.centre_world();
@@ -400,7 +386,6 @@ void eye_on_the_centre_corner(RenderMode mode) {
 }
 
 TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereRaytrace) {
-  GL_FRAMES_UNDER_SANITIZERS();
   eye_on_the_centre_corner(RenderMode::raytrace);
 }
 
@@ -408,7 +393,6 @@ TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereRaytr
 // could see a "front" face first and the filter started it past the voxels (33 to 292 pixels per view were empty).
 // With the eye possibly inside the proxy the filter starts every ray at the near plane (ssbvb_filter.comp).
 TEST(NumericalStress, AnEyeOnACellCornerInsideTheBoxSeesItsInsideEverywhereSsbvb) {
-  GL_FRAMES_UNDER_SANITIZERS();
   eye_on_the_centre_corner(RenderMode::ssbvb);
 }
 
@@ -429,19 +413,16 @@ void eye_inside_a_voxel(RenderMode mode) {
 }
 
 TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItRaytrace) {
-  GL_FRAMES_UNDER_SANITIZERS();
   eye_inside_a_voxel(RenderMode::raytrace);
 }
 
 // The eye's own cube reaches behind the eye: its billboard covers the viewport (billboard.geom). Its rays must
 // start at the near plane, not at a folded "front" proxy face beyond the cube, as in the cell-corner case above.
 TEST(NumericalStress, AnEyeInsideAVoxelSeesWhatLiesBeyondItSsbvb) {
-  GL_FRAMES_UNDER_SANITIZERS();
   eye_inside_a_voxel(RenderMode::ssbvb);
 }
 
 TEST(NumericalStress, TinyHugeAndFarObjectsRenderAsAtUnitScale) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const std::pair<const char*, glm::dmat4> placements[] = {
@@ -461,7 +442,6 @@ TEST(NumericalStress, TinyHugeAndFarObjectsRenderAsAtUnitScale) {
 }
 
 TEST(NumericalStress, FieldsOfViewOf1And170DegreesMissNoVoxel) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   const glm::dvec3 direction = glm::normalize(glm::dvec3(0.4, 0.3, 1));
@@ -478,7 +458,6 @@ TEST(NumericalStress, FieldsOfViewOf1And170DegreesMissNoVoxel) {
 // clipped the near box away (688 of its 884 pixels empty in both modes); reversed-Z float depth (camera.h) keeps
 // the same relative precision at any distance and allows a near plane of far * 1e-7.
 TEST(NumericalStress, ADepthRangeOf1e6KeepsNearAndFarObjectsExact) {
-  GL_FRAMES_UNDER_SANITIZERS();
   GlContext context;
   const glm::dvec3 centre = grid_centre();
   // A box 2 units from the eye on the left, and one scaled by 2e5 about 1e6 away on the right.

@@ -6,6 +6,7 @@ add_library(vxp_runtime STATIC
   src/gpu_lookup_table.cpp
   src/gpu_point_cloud.cpp
   src/gpu_svo.cpp
+  src/instance_batches.cpp
   src/level_streamer.cpp
   src/mesh_object.cpp
   src/renderer.cpp

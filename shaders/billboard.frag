@@ -8,10 +8,27 @@
 flat in uint g_point;
 layout(std430, binding = 2) readonly buffer Ssbvb { uint slots[]; };
 uniform int id_source;  // as in billboard.vert: 0 the level's points, 1 or 2 the SSBVB
+#ifdef INSTANCE_BATCHES
+// Batched: the point's instance, whose placement the instance table holds, and the instance of each slot.
+#include "instance_table.glsl"
+flat in uint g_instance;
+layout(std430, binding = 11) readonly buffer SlotInstances { uint slot_instances[]; };
+#endif
 void main() {
   // A pixel belongs to the voxel its own ray found first (its SSBVB slot). A neighbour's billboard reaching
   // over it would meet the same cube surface only at a tie, and ties would be won in draw order, which the
   // filter's atomic compaction does not fix: so the slot decides, and frames are the same every time.
-  if (id_source != 0 && slots[int(gl_FragCoord.y) * viewport_size.x + int(gl_FragCoord.x)] != g_point) discard;
+  int slot = int(gl_FragCoord.y) * viewport_size.x + int(gl_FragCoord.x);
+  if (id_source != 0 && slots[slot] != g_point) discard;
+#ifdef INSTANCE_BATCHES
+  if (id_source != 0 && slot_instances[slot] != g_instance) discard;
+  FrameInstance instance = frame_instances[g_instance];
+  vec3 origin, direction;
+  instance_pixel_ray(g_instance, gl_FragCoord.xy, origin, direction);
+  VoxelPlacement placement =
+      VoxelPlacement(instance.model_view, instance.normal_to_view, instance.ids.x, instance.tint.rgb);
+  if (!write_voxel_surface(fetch_point(g_point), origin, direction, placement)) discard;
+#else
   if (!write_voxel_fragment(fetch_point(g_point))) discard;
+#endif
 }

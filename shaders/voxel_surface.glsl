@@ -13,11 +13,19 @@ uniform mat4 projection;
 uniform mat3 normal_to_view;
 uniform vec3 instance_tint;  // linear, multiplies the point's colour
 
-// Writes the G-buffer for point `p` at this fragment, or returns false if the pixel ray misses its cube
-// (or meets it only before the near plane).
-bool write_voxel_fragment(VoxelPoint p) {
-  vec3 origin, direction;
-  pixel_ray(gl_FragCoord.xy, origin, direction);
+// One placement of the voxels: its transforms, object id and tint (uniforms for a per-instance pass, the
+// instance table's entry for a batched one).
+struct VoxelPlacement {
+  mat4 model_view;
+  mat3 normal_to_view;
+  uint object_id;
+  vec3 tint;
+};
+
+// Writes the G-buffer for point `p` of `placement` at this fragment, whose pixel ray in the placement's
+// normalized space is origin + t direction, or returns false if the ray misses its cube (or meets it only
+// before the near plane).
+bool write_voxel_surface(VoxelPoint p, vec3 origin, vec3 direction, VoxelPlacement placement) {
   direction = nudge_direction(direction);
   // A thousandth of a cell larger, so rays through a shared face find one of the two cubes despite rounding:
   // normalized coordinates near 1 resolve 6e-8, which is 1e-4 of a cell at level 11.
@@ -29,12 +37,19 @@ bool write_voxel_fragment(VoxelPoint p) {
   float t_plane = dot(p.centre - origin, p.normal) / dot(direction, p.normal);
   float t_surface = isnan(t_plane) ? t_enter : clamp(t_plane, t_enter, t.y);
   vec3 surface = origin + direction * t_surface;
-  vec4 view = model_view * vec4(surface, 1.0);
+  vec4 view = placement.model_view * vec4(surface, 1.0);
   vec4 clip = projection * view;
   gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
-  gbuffer_albedo = vec4(srgb_to_linear(p.srgb) * instance_tint, 1.0);
+  gbuffer_albedo = vec4(srgb_to_linear(p.srgb) * placement.tint, 1.0);
   gbuffer_position = vec4(view.xyz, -view.z);
-  gbuffer_normal = vec4(normalize(normal_to_view * p.normal), GBUFFER_VOXEL);
-  gbuffer_object = object_id;
+  gbuffer_normal = vec4(normalize(placement.normal_to_view * p.normal), GBUFFER_VOXEL);
+  gbuffer_object = placement.object_id;
   return true;
+}
+
+// write_voxel_surface for the pass's own placement (uniforms) and pixel ray (pixel_ray.glsl).
+bool write_voxel_fragment(VoxelPoint p) {
+  vec3 origin, direction;
+  pixel_ray(gl_FragCoord.xy, origin, direction);
+  return write_voxel_surface(p, origin, direction, VoxelPlacement(model_view, normal_to_view, object_id, instance_tint));
 }

@@ -20,6 +20,7 @@ vxp_add_test(formats_tests LABEL formats
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
+          runtime/instance_batches_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp LIBS vxp_inspect)
@@ -44,6 +45,12 @@ vxp_add_test(render_tests LABEL render
           voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Batched instance passes against the per-instance ones (issue 7), on the render tests' packages.
+vxp_add_test(batching_tests LABEL render
+  SOURCES runtime/batched_instances_test.cpp render/render_support.cpp voxelize/analytic_meshes.cpp
+  LIBS vxp_render_tools vxp_package_stages vxp_mesh_import)
+target_include_directories(batching_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_compile_definitions(batching_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(cli_tests vxp)
 set_source_files_properties(cli/inspect_test.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

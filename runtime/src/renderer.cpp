@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +11,9 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/trigonometric.hpp>
 #include <optional>
+#include <tuple>
 
+#include "instance_batches.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/gpu_point_cloud.h"
@@ -224,7 +227,52 @@ struct Renderer::Programs {
   ShaderProgram smooth{{"fullscreen.vert", "smooth_normals.frag"}};
   ShaderProgram shade{{"fullscreen.vert", "deferred_shading.frag"}};
   std::unique_ptr<ShaderProgram> raytrace;  // built on first use
-  std::map<LookupBackend, std::unique_ptr<ShaderProgram>> filters;
+  std::map<std::pair<LookupBackend, bool>, std::unique_ptr<ShaderProgram>> filters;  // (back end, batched)
+  // The batched passes' variants (INSTANCE_BATCHES), built on first use.
+  std::unique_ptr<ShaderProgram> prepass_batched, rect_clear, billboard_batched;
+};
+
+// The batched passes' buffers, grown on demand and refilled each frame (glNamedBufferData).
+struct Renderer::BatchBuffers {
+  GLuint instances = 0;       // the instance table (instance_table.glsl)
+  GLuint instance_seen = 0;   // a word per instance: a pre-pass fragment survived
+  GLuint tiles = 0;           // the filter dispatches' 8x8 tiles
+  GLuint draws = 0;           // an indirect draw command per group
+  GLuint filled_pairs = 0;    // (instance, point) per filled slot, each group in its part
+  GLuint slot_instances = 0;  // the instance of each SSBVB slot's point
+  GLuint appended_bits = 0;   // a bit per point of each instance of a layer (grown on demand)
+  std::uint64_t appended_words = 0;
+  std::vector<std::uint8_t> tile_seen;  // append_rect_tiles's scratch
+
+  BatchBuffers(int width, int height) {
+    GLuint* all[] = {&instances, &instance_seen, &tiles, &draws, &filled_pairs, &slot_instances};
+    for (GLuint* b : all) glCreateBuffers(1, b);
+    glNamedBufferStorage(filled_pairs, GLsizeiptr(width) * height * 8, nullptr, 0);
+    glNamedBufferStorage(slot_instances, GLsizeiptr(width) * height * 4, nullptr, 0);
+    tile_seen.assign(std::size_t((width + 7) / 8) * ((height + 7) / 8), 0);
+  }
+  ~BatchBuffers() {
+    const GLuint buffers[] = {instances, instance_seen, tiles, draws, filled_pairs, slot_instances, appended_bits};
+    glDeleteBuffers(std::size(buffers), buffers);
+  }
+  static void fill(GLuint buffer, const void* data, std::size_t bytes) {
+    glNamedBufferData(buffer, GLsizeiptr(std::max<std::size_t>(bytes, 16)), nullptr, GL_STREAM_DRAW);
+    if (bytes) glNamedBufferSubData(buffer, 0, GLsizeiptr(bytes), data);
+  }
+  // `words` words of appended-point bits, cleared.
+  void clear_appended(std::uint64_t words) {
+    words = std::max<std::uint64_t>(words, 1);
+    if (words > appended_words) {
+      glDeleteBuffers(1, &appended_bits);
+      glCreateBuffers(1, &appended_bits);
+      glNamedBufferStorage(appended_bits, GLsizeiptr(words * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
+      appended_words = words;
+    }
+    const std::uint32_t zero = 0;
+    glClearNamedBufferSubData(appended_bits, GL_R32UI, 0, GLsizeiptr(words * 4), GL_RED_INTEGER, GL_UNSIGNED_INT,
+                              &zero);
+  }
+  std::uint64_t bytes(int width, int height) const { return std::uint64_t(width) * height * 12 + appended_words * 4; }
 };
 
 Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
@@ -263,10 +311,13 @@ void Renderer::end_pass() {
   if (settings_.stats) glQueryCounter(timers_.back().end, GL_TIMESTAMP);
 }
 
-const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table) {
-  auto& program = programs_->filters[table.backend()];
-  if (!program)
-    program = std::make_unique<ShaderProgram>(std::vector<std::string>{"ssbvb_filter.comp"}, table.shader_defines());
+const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table, bool batched) {
+  auto& program = programs_->filters[{table.backend(), batched}];
+  if (!program) {
+    std::vector<std::string> defines = table.shader_defines();
+    if (batched) defines.push_back("INSTANCE_BATCHES");
+    program = std::make_unique<ShaderProgram>(std::vector<std::string>{"ssbvb_filter.comp"}, defines);
+  }
   return *program;
 }
 
@@ -411,7 +462,15 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   if (streaming) streamer_->begin_frame();
   std::vector<InstancePass> passes;
   if (settings_.mode != RenderMode::mesh) passes = plan_instances(scene, camera, depth, stats);
-  for (InstancePass& pass : passes) draw_voxel_instance(pass, stats);
+  const bool batched =
+      settings_.batch_instances && ((settings_.mode == RenderMode::ssbvb && settings_.draw_filled_slots_only) ||
+                                    settings_.mode == RenderMode::points);
+  if (batched && settings_.mode == RenderMode::ssbvb)
+    draw_batched_ssbvb(passes, stats);
+  else if (batched)
+    draw_batched_points(passes, stats);
+  else
+    for (InstancePass& pass : passes) draw_voxel_instance(pass, stats);
   // Uploads for the next frames go after this frame's draws (GL keeps what they use alive until they ran).
   if (streaming) {
     streamer_->end_frame(stats.stream);
@@ -506,6 +565,11 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
     stats.billboards = billboards;
     check_gl("frame statistics");
   }
+  if (settings_.stats && batched && settings_.mode == RenderMode::ssbvb && !passes.empty()) {
+    std::vector<std::uint32_t> seen(passes.size());
+    glGetNamedBufferSubData(batch_->instance_seen, 0, GLsizeiptr(seen.size() * 4), seen.data());
+    stats.objects_occluded += static_cast<int>(std::count(seen.begin(), seen.end(), 0u));
+  }
   if (settings_.stats) {
     for (const InstancePass& pass : passes) {
       if (!pass.query) continue;
@@ -521,7 +585,7 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   for (const VoxelObject* object : objects)
     for (const auto& [name, bytes] : object->gpu_bytes()) stats.gpu_bytes[name] += bytes;
   for (const MeshObject* mesh : scene.meshes) stats.gpu_bytes["mesh"] += mesh->gpu_bytes();
-  stats.gpu_bytes["targets"] = t.bytes();
+  stats.gpu_bytes["targets"] = t.bytes() + (batch_ ? batch_->bytes(t.width, t.height) : 0);
   stats.cpu_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
@@ -682,6 +746,337 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
   }
   end_pass();
   check_gl("billboard pass");
+}
+
+// ---- Batched passes (issue 7; runtime/src/instance_batches.h) ----
+
+namespace {
+
+// One entry of the frame's instance table, laid out as shaders/instance_table.glsl's FrameInstance (std430).
+struct GpuFrameInstance {
+  glm::mat4 model_view;
+  glm::vec4 normal_to_view[3];  // mat3 columns, each padded to a vec4
+  glm::vec4 view_to_object[3];
+  glm::vec4 camera_object;  // w: occlusion margin
+  glm::vec4 tint;
+  glm::ivec4 rect;
+  glm::uvec4 ids;  // x: object id, y: first appended-point bit (~0: none)
+};
+static_assert(sizeof(GpuFrameInstance) == 224, "instance_table.glsl's FrameInstance is 224 bytes");
+
+constexpr std::uint32_t kNoBits = 0xFFFFFFFFu;
+// Appended-point bits of one layer at most (32 MiB); instances beyond append every filled slot (the same frame,
+// more billboards).
+constexpr std::uint64_t kMaxAppendedBits = std::uint64_t(1) << 28;
+// The prepass depth target's clear value, for the batched passes' rectangle clears (rect_clear.frag): what the
+// per-instance pre-pass clears it to.
+constexpr float kPrepassClearDepth = 1.0f;
+
+// The uniforms of pixel_ray.glsl for a batched program: the frame's view with the identity object (rotation
+// identity, eye at the origin), so pixel_ray() gives view-space rays that instance_pixel_ray maps per instance.
+void set_view_uniforms(const ShaderProgram& p, const ObjectMatrices& any_instance, int width, int height) {
+  ObjectMatrices view = any_instance;
+  view.view_to_object = glm::mat3(1.0f);
+  view.camera_object = glm::vec3(0.0f);
+  set_object_uniforms(p, view, width, height);
+}
+
+}  // namespace
+
+void Renderer::upload_instance_table(const std::vector<const InstancePass*>& order,
+                                     const std::vector<std::uint32_t>& bit_bases) {
+  std::vector<GpuFrameInstance> table(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const InstancePass& pass = *order[i];
+    GpuFrameInstance& e = table[i];
+    e.model_view = pass.m.model_view;
+    for (int c = 0; c < 3; ++c) {
+      e.normal_to_view[c] = glm::vec4(pass.m.normal_to_view[c], 0.0f);
+      e.view_to_object[c] = glm::vec4(pass.m.view_to_object[c], 0.0f);
+    }
+    e.camera_object =
+        glm::vec4(pass.m.camera_object, static_cast<float>(2 * pass.instance->cell_size_world(pass.level)));
+    e.tint = glm::vec4(pass.instance->tint, 1.0f);
+    e.rect = pass.rect;
+    e.ids = glm::uvec4(pass.instance->id, bit_bases.empty() ? kNoBits : bit_bases[i], 0, 0);
+  }
+  BatchBuffers::fill(batch_->instances, table.data(), table.size() * sizeof(GpuFrameInstance));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 10, batch_->instances);
+}
+
+// The SSBVB passes per layer of instances whose screen rectangles do not overlap (instance_batches.h), and
+// inside a layer per package and level: a rectangle clear and a proxy pre-pass per layer (a draw per package,
+// level and face setting), then per package and level one filter dispatch over the tiles of its rectangles and
+// one indirect billboard draw of its filled slots. Two synchronisations a layer instead of per instance.
+void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, FrameStats& stats) {
+  if (passes.empty()) return;
+  Targets& t = *targets_;
+  if (!batch_) batch_ = std::make_unique<BatchBuffers>(t.width, t.height);
+  BatchBuffers& b = *batch_;
+
+  // The table order: by layer, then package, level and face setting, nearest first inside those.
+  std::vector<glm::ivec4> rects(passes.size());
+  for (std::size_t i = 0; i < passes.size(); ++i) rects[i] = passes[i].rect;
+  const std::vector<std::uint32_t> layers = overlap_layers(rects, t.width, t.height);
+  std::vector<const VoxelObject*> objects;  // by first appearance, so the order does not depend on addresses
+  std::vector<std::uint32_t> object_rank(passes.size());
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    auto it = std::find(objects.begin(), objects.end(), passes[i].instance->object);
+    object_rank[i] = static_cast<std::uint32_t>(it - objects.begin());
+    if (it == objects.end()) objects.push_back(passes[i].instance->object);
+  }
+  std::vector<std::uint32_t> index(passes.size());
+  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::uint32_t>(i);
+  auto key = [&](std::uint32_t i) {
+    return std::make_tuple(layers[i], object_rank[i], passes[i].level, passes[i].mirrored, passes[i].back_faces, i);
+  };
+  std::sort(index.begin(), index.end(), [&](std::uint32_t a, std::uint32_t c) { return key(a) < key(c); });
+  std::vector<const InstancePass*> order(index.size());
+  for (std::size_t k = 0; k < index.size(); ++k) order[k] = &passes[index[k]];
+
+  // Layers, and groups (package, level) inside them: ranges of the table.
+  struct Group {
+    std::uint32_t begin, end;
+    std::uint32_t tile_base, tile_count;
+    std::uint32_t draw;  // its indirect command
+  };
+  struct Layer {
+    std::uint32_t begin, end;
+    std::uint64_t bits;
+    std::vector<Group> groups;
+  };
+  std::vector<Layer> plan;
+  std::vector<std::uint32_t> bit_bases(order.size());
+  std::vector<glm::uvec2> tiles;
+  std::vector<std::array<std::uint32_t, 4>> commands;  // vertex count, instances, first vertex, base instance
+  std::vector<glm::ivec4> group_rects;
+  for (std::uint32_t k = 0; k < order.size();) {
+    Layer layer{k, k, 0, {}};
+    std::uint64_t filled_base = 0;
+    while (k < order.size() && layers[index[k]] == layers[index[layer.begin]]) {
+      Group g{k, k, static_cast<std::uint32_t>(tiles.size()), 0, static_cast<std::uint32_t>(commands.size())};
+      const InstancePass& first = *order[k];
+      group_rects.clear();
+      std::uint64_t area = 0;
+      const std::uint64_t points = first.instance->object->points(first.level).size();
+      for (; k < order.size() && layers[index[k]] == layers[index[layer.begin]] &&
+             order[k]->instance->object == first.instance->object && order[k]->level == first.level;
+           ++k) {
+        const glm::ivec4& r = order[k]->rect;
+        group_rects.push_back(r);
+        area += std::uint64_t(r.z - r.x) * (r.w - r.y);
+        if (layer.bits + points <= kMaxAppendedBits) {
+          bit_bases[k] = static_cast<std::uint32_t>(layer.bits);
+          layer.bits += points;
+        } else {
+          bit_bases[k] = kNoBits;
+        }
+      }
+      g.end = k;
+      append_rect_tiles(group_rects.data(), group_rects.size(), t.width, t.height, 8, b.tile_seen, tiles);
+      g.tile_count = static_cast<std::uint32_t>(tiles.size()) - g.tile_base;
+      // The group's filled entries are at most its rectangles' pixels, and the rectangles of a layer are
+      // disjoint: the parts fit the W x H list one after the other.
+      commands.push_back({0, 1, static_cast<std::uint32_t>(filled_base), 0});
+      filled_base += area;
+      layer.groups.push_back(g);
+    }
+    layer.end = k;
+    plan.push_back(std::move(layer));
+  }
+  stats.batch_layers += static_cast<int>(plan.size());
+  stats.batch_groups += static_cast<int>(commands.size());
+
+  upload_instance_table(order, bit_bases);
+  BatchBuffers::fill(b.tiles, tiles.data(), tiles.size() * sizeof(glm::uvec2));
+  BatchBuffers::fill(b.draws, commands.data(), commands.size() * 16);
+  {
+    const std::vector<std::uint32_t> unseen(order.size(), 0);
+    BatchBuffers::fill(b.instance_seen, unseen.data(), unseen.size() * 4);
+  }
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, t.march_stats);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, t.billboard_stats);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, b.tiles);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, b.draws);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, b.slot_instances);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, b.filled_pairs);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, b.instance_seen);
+
+  Programs& programs = *programs_;
+  if (!programs.prepass_batched) {
+    programs.prepass_batched =
+        std::make_unique<ShaderProgram>(std::vector<std::string>{"proxy_prepass.vert", "proxy_prepass.frag"},
+                                        std::vector<std::string>{"INSTANCE_BATCHES"});
+    programs.rect_clear =
+        std::make_unique<ShaderProgram>(std::vector<std::string>{"rect_clear.vert", "rect_clear.frag"});
+  }
+  if (!programs.billboard_batched)
+    programs.billboard_batched =
+        std::make_unique<ShaderProgram>(std::vector<std::string>{"billboard.vert", "billboard.geom", "billboard.frag"},
+                                        std::vector<std::string>{"INSTANCE_BATCHES"});
+  const ObjectMatrices& view = passes.front().m;
+  GLint depth_func = GL_LESS;
+  glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
+
+  for (const Layer& layer : plan) {
+    if (layer.bits > 0) b.clear_appended((layer.bits + 31) / 32);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, b.appended_bits);
+
+    begin_pass("proxy");
+    glBindFramebuffer(GL_FRAMEBUFFER, t.prepass_fbo);
+    glDisable(GL_STENCIL_TEST);
+    {
+      const ShaderProgram& p = *programs.rect_clear;
+      p.use();
+      set_view_uniforms(p, view, t.width, t.height);
+      glUniform1i(p.uniform("instance_base"), static_cast<GLint>(layer.begin));
+      set_uniform(p, "clear_depth", kPrepassClearDepth);
+      glDepthFunc(GL_ALWAYS);
+      glBindVertexArray(t.empty_vertex_array);
+      glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(layer.end - layer.begin));
+      glDepthFunc(static_cast<GLenum>(depth_func));
+    }
+    const ShaderProgram& pre = *programs.prepass_batched;
+    pre.use();
+    set_view_uniforms(pre, view, t.width, t.height);
+    glUniform1i(pre.uniform("occlusion_test"), settings_.occlusion_culling);
+    glBindTextureUnit(1, t.position);
+    for (std::uint32_t k = layer.begin; k < layer.end;) {
+      // A draw per run of one package and face setting (the levels of one package share its proxy).
+      const InstancePass& first = *order[k];
+      std::uint32_t end = k;
+      while (end < layer.end && order[end]->instance->object == first.instance->object &&
+             order[end]->mirrored == first.mirrored && order[end]->back_faces == first.back_faces)
+        ++end;
+      glUniform1i(pre.uniform("instance_base"), static_cast<GLint>(k));
+      glFrontFace(first.mirrored ? GL_CW : GL_CCW);
+      if (!first.back_faces) {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
+      }
+      first.instance->object->proxy().draw_instances(static_cast<int>(end - k));
+      glDisable(GL_CULL_FACE);
+      glFrontFace(GL_CCW);
+      k = end;
+    }
+    glEnable(GL_STENCIL_TEST);
+    end_pass();
+    check_gl("batched proxy pre-pass");
+
+    begin_pass("filter");
+    for (const Group& g : layer.groups) {
+      const InstancePass& first = *order[g.begin];
+      VoxelObject& object = *first.instance->object;
+      const GpuLookupTable& lookup = object.lookup(first.level, settings_.lookup);
+      if (std::find(counted_lookups_.begin(), counted_lookups_.end(), &lookup) == counted_lookups_.end()) {
+        counted_lookups_.push_back(&lookup);
+        stats.pages_resident += lookup.pages_resident();
+      }
+      stats.filter_pixels += std::uint64_t(g.tile_count) * 64;
+      const ShaderProgram& filter = filter_program(lookup, true);
+      filter.use();
+      set_view_uniforms(filter, view, t.width, t.height);
+      lookup.bind(filter);
+      glUniform1i(filter.uniform("count_steps"), settings_.stats);
+      glUniform1i(filter.uniform("tile_base"), static_cast<GLint>(g.tile_base));
+      glUniform1i(filter.uniform("tile_count"), static_cast<GLint>(g.tile_count));
+      glUniform1i(filter.uniform("group_begin"), static_cast<GLint>(g.begin));
+      glUniform1i(filter.uniform("group_end"), static_cast<GLint>(g.end));
+      glUniform1i(filter.uniform("group_draw"), static_cast<GLint>(g.draw));
+      glBindImageTexture(0, t.entry, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
+      constexpr std::uint32_t kTilesPerRow = 32768;  // ssbvb_filter.comp
+      if (g.tile_count > 0)
+        glDispatchCompute(std::min(g.tile_count, kTilesPerRow), (g.tile_count + kTilesPerRow - 1) / kTilesPerRow, 1);
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    end_pass();
+    check_gl("batched SSBVB filter");
+
+    begin_pass("billboards");
+    glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
+    glEnable(GL_DEPTH_TEST);
+    glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    const ShaderProgram& p = *programs.billboard_batched;
+    p.use();
+    set_view_uniforms(p, view, t.width, t.height);
+    // As per instance: a slot's voxel is visible by construction, never dropped as back-facing.
+    set_uniform(p, "backface_cos", -2.0f);
+    glUniform1i(p.uniform("count_billboards"), settings_.stats);
+    glUniform1i(p.uniform("id_source"), 2);
+    glBindVertexArray(t.empty_vertex_array);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, b.draws);
+    for (const Group& g : layer.groups) {
+      const InstancePass& first = *order[g.begin];
+      const GpuPointCloud& points = first.instance->object->points(first.level);
+      glBindTextureUnit(3, points.records_texture());
+      set_uniform(p, "cell_size", static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(first.level))));
+      glDrawArraysIndirect(GL_POINTS, reinterpret_cast<const void*>(std::uintptr_t(g.draw) * 16));
+    }
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    end_pass();
+    check_gl("batched billboard pass");
+  }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
+// The points mode per package and level: one instanced draw of the level's points for all its instances.
+void Renderer::draw_batched_points(const std::vector<InstancePass>& passes, FrameStats& stats) {
+  if (passes.empty()) return;
+  Targets& t = *targets_;
+  if (!batch_) batch_ = std::make_unique<BatchBuffers>(t.width, t.height);
+  std::vector<const VoxelObject*> objects;
+  std::vector<std::uint32_t> object_rank(passes.size());
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    auto it = std::find(objects.begin(), objects.end(), passes[i].instance->object);
+    object_rank[i] = static_cast<std::uint32_t>(it - objects.begin());
+    if (it == objects.end()) objects.push_back(passes[i].instance->object);
+  }
+  std::vector<std::uint32_t> index(passes.size());
+  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::uint32_t>(i);
+  std::sort(index.begin(), index.end(), [&](std::uint32_t a, std::uint32_t c) {
+    return std::make_tuple(object_rank[a], passes[a].level, a) < std::make_tuple(object_rank[c], passes[c].level, c);
+  });
+  std::vector<const InstancePass*> order(index.size());
+  for (std::size_t k = 0; k < index.size(); ++k) order[k] = &passes[index[k]];
+  upload_instance_table(order, {});
+
+  Programs& programs = *programs_;
+  if (!programs.billboard_batched)
+    programs.billboard_batched =
+        std::make_unique<ShaderProgram>(std::vector<std::string>{"billboard.vert", "billboard.geom", "billboard.frag"},
+                                        std::vector<std::string>{"INSTANCE_BATCHES"});
+  begin_pass("billboards");
+  glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
+  glEnable(GL_DEPTH_TEST);
+  glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  const ShaderProgram& p = *programs.billboard_batched;
+  p.use();
+  set_view_uniforms(p, passes.front().m, t.width, t.height);
+  set_uniform(p, "backface_cos", settings_.backface_cos);
+  glUniform1i(p.uniform("count_billboards"), settings_.stats);
+  glUniform1i(p.uniform("id_source"), 0);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, t.billboard_stats);
+  glBindVertexArray(t.empty_vertex_array);
+  for (std::uint32_t k = 0; k < order.size();) {
+    const InstancePass& first = *order[k];
+    std::uint32_t end = k;
+    while (end < order.size() && order[end]->instance->object == first.instance->object &&
+           order[end]->level == first.level)
+      ++end;
+    const GpuPointCloud& points = first.instance->object->points(first.level);
+    glBindTextureUnit(3, points.records_texture());
+    set_uniform(p, "cell_size", static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(first.level))));
+    glUniform1i(p.uniform("instance_base"), static_cast<GLint>(k));
+    if (points.size() > 0)
+      glDrawArraysInstanced(GL_POINTS, 0, static_cast<GLsizei>(points.size()), static_cast<GLsizei>(end - k));
+    ++stats.batch_groups;
+    k = end;
+  }
+  end_pass();
+  check_gl("batched points pass");
 }
 
 FrameImages Renderer::read_back() const {

@@ -44,6 +44,11 @@ void GpuProxy::draw() const {
   glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(triangles_ * 3), GL_UNSIGNED_INT, nullptr);
 }
 
+void GpuProxy::draw_instances(int count) const {
+  glBindVertexArray(vertex_array_);
+  glDrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(triangles_ * 3), GL_UNSIGNED_INT, nullptr, count);
+}
+
 VoxelObject::VoxelObject(const std::filesystem::path& package, const glm::dmat4& placement)
     : reader_(package), metadata_(read_metadata(reader_)), placement_(placement) {
   levels_ = reader_.levels(pkg::SectionKind::lod_points);

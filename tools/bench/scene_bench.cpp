@@ -43,6 +43,8 @@ nlohmann::json time_frames(Renderer& renderer, const Scene& scene, const Camera&
           {"filter_pixels", last.filter_pixels},
           {"slots_filled", last.slots_filled},
           {"billboards", last.billboards},
+          {"batch_layers", last.batch_layers},
+          {"batch_groups", last.batch_groups},
           {"points_and_lookup_gpu_bytes", voxel_bytes}};
 }
 
@@ -54,6 +56,7 @@ RenderSettings settings_for(const SceneBenchOptions& o, RenderMode mode, const S
   s.lookup = o.lookup;
   s.stats = true;
   s.ambient = scene.ambient;
+  s.batch_instances = o.batch_instances;
   return s;
 }
 
@@ -92,7 +95,8 @@ nlohmann::json run_scene_bench(const SceneBenchOptions& o, Progress* progress) {
                         {"instances", d.instances.size()},
                         {"size", std::to_string(o.width) + "x" + std::to_string(o.height)},
                         {"warmup", o.warmup},
-                        {"repeats", o.repeats}};
+                        {"repeats", o.repeats},
+                        {"batch_instances", o.batch_instances}};
   std::uint64_t voxels = 0;
   for (const SceneInstance& i : d.instances) {
     const VoxelObject& object = *loaded.packages()[i.package];

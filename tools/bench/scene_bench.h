@@ -27,6 +27,7 @@ struct SceneBenchOptions {
   std::uint64_t gpu_budget_bytes = 0;  // > 0: also stream along the camera path under this budget
   std::uint64_t upload_bytes_per_frame = 64ull << 20;
   int path_frames = 0;  // frames of the streaming run (0: the scene's camera path, or 60)
+  bool batch_instances = true;  // RenderSettings::batch_instances (false: the passes per instance)
 };
 
 // Needs a current GL context. Throws what the scene loader and the renderer throw.

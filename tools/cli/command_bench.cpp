@@ -122,20 +122,22 @@ void print_table(const nlohmann::json& bench) {
 }
 
 void print_scene_table(const nlohmann::json& bench) {
-  std::printf("%s, %s (%s): %s, %llu instances, %s\n", bench["machine"]["gl_renderer"].get<std::string>().c_str(),
+  std::printf("%s, %s (%s): %s, %llu instances, %s, %s\n", bench["machine"]["gl_renderer"].get<std::string>().c_str(),
               bench["machine"]["cpu"].get<std::string>().c_str(), bench["date"].get<std::string>().c_str(),
               bench["scene"].get<std::string>().c_str(), bench["instances"].get<unsigned long long>(),
-              bench["size"].get<std::string>().c_str());
-  std::printf("%-9s %-7s %9s %9s %9s %7s %8s %8s\n", "mode", "what", "cpu ms", "gpu ms", "pixels", "drawn", "occluded",
-              "culled");
+              bench["size"].get<std::string>().c_str(),
+              bench.value("batch_instances", true) ? "batched passes" : "passes per instance");
+  std::printf("%-9s %-7s %9s %9s %9s %7s %8s %8s %7s %7s\n", "mode", "what", "cpu ms", "gpu ms", "pixels", "drawn",
+              "occluded", "culled", "layers", "groups");
   for (const auto& [mode, m] : bench["modes"].items()) {
     for (const char* what : {"scene", "single"}) {
       if (!m.contains(what)) continue;
       const auto& r = m[what];
-      std::printf("%-9s %-7s %9.2f %9.2f %9llu %7d %8d %8d\n", mode.c_str(), what, r["cpu_ms"]["median"].get<double>(),
-                  r["gpu_ms"]["median"].get<double>(), r["covered_pixels"].get<unsigned long long>(),
-                  r["instances_drawn"].get<int>(), r["instances_occluded"].get<int>(),
-                  r["instances_culled"].get<int>());
+      std::printf("%-9s %-7s %9.2f %9.2f %9llu %7d %8d %8d %7d %7d\n", mode.c_str(), what,
+                  r["cpu_ms"]["median"].get<double>(), r["gpu_ms"]["median"].get<double>(),
+                  r["covered_pixels"].get<unsigned long long>(), r["instances_drawn"].get<int>(),
+                  r["instances_occluded"].get<int>(), r["instances_culled"].get<int>(), r.value("batch_layers", 0),
+                  r.value("batch_groups", 0));
     }
     if (m.contains("scene_over_single_cpu_ms"))
       std::printf("%-9s scene / single: cpu %.2f, gpu %.2f\n", mode.c_str(),
@@ -154,8 +156,9 @@ void print_scene_table(const nlohmann::json& bench) {
 // vxp bench SCENE.json (tools/bench/scene_bench.h).
 nlohmann::json run_scene(const std::string& scene, const std::string& modes, const std::string& sizes, int warmup,
                          int repeats, bool single, double gpu_budget_mb, double upload_budget_mb, int path_frames,
-                         const std::string& lookup, const GlobalOptions& global) {
+                         const std::string& lookup, bool batch_instances, const GlobalOptions& global) {
   SceneBenchOptions options;
+  options.batch_instances = batch_instances;
   options.scene = scene;
   options.modes.clear();
   for (const std::string& m : split(modes)) {
@@ -191,7 +194,7 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
     std::string package, reference, modes = "ssbvb,points,raytrace", levels, sizes = "1280x720", lookup = "auto";
     std::string csv, plot, output;
     int views = 4, warmup = 1, repeats = 5;
-    bool no_close_up = false, quick = false, stages = false, no_single = false;
+    bool no_close_up = false, quick = false, stages = false, no_single = false, per_instance = false;
     double gpu_budget = 0, upload_budget = 64;
     int path_frames = 0;
   };
@@ -218,11 +221,14 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--upload-budget", o->upload_budget, "Scenes: MB uploaded per frame while streaming")
       ->capture_default_str();
   sub->add_option("--path-frames", o->path_frames, "Scenes: frames of the streaming run (0: the camera path's)");
+  sub->add_flag("--per-instance", o->per_instance,
+                "Scenes: run each instance's passes on their own (no batching; the reference to compare with)");
   sub->callback([o, sub, &global] {
     if (is_scene_file(o->package)) {
       const std::string modes = sub->count("--modes") ? o->modes : "ssbvb,points";
-      const nlohmann::json bench = run_scene(o->package, modes, o->sizes, o->warmup, o->repeats, !o->no_single,
-                                             o->gpu_budget, o->upload_budget, o->path_frames, o->lookup, global);
+      const nlohmann::json bench =
+          run_scene(o->package, modes, o->sizes, o->warmup, o->repeats, !o->no_single, o->gpu_budget, o->upload_budget,
+                    o->path_frames, o->lookup, !o->per_instance, global);
       if (!o->output.empty()) {
         std::ofstream out(o->output);
         out << bench.dump(2) << "\n";

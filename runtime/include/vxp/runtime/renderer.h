@@ -65,6 +65,12 @@ struct RenderSettings {
   // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
   // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
   bool occlusion_culling = true;
+  // Batch the instances' passes (ssbvb, points): ssbvb runs one proxy pre-pass, one filter dispatch and one
+  // billboard draw per package and level for each layer of instances whose screen rectangles do not overlap
+  // (runtime/src/instance_batches.h), points one instanced draw per package and level. The same frame and
+  // counters as one set of passes per instance (false: the reference, and what the per-instance cost was).
+  // The ssbvb W x H draw (draw_filled_slots_only = false) and raytrace are drawn per instance either way.
+  bool batch_instances = true;
   // Streaming (level_streamer.h; ssbvb and points modes): a GPU memory budget for points and lookup tables,
   // and the bytes uploaded per frame. 0: every level a frame needs is uploaded when first needed and kept.
   std::uint64_t gpu_budget_bytes = 0;
@@ -110,6 +116,10 @@ struct FrameStats {
   int objects_occluded = 0;
   std::map<std::uint32_t, int> objects_per_level;  // drawn instances by level
   std::uint64_t filter_pixels = 0;                 // pixels the filter (or ray tracer) dispatched over
+  // Batched passes (settings.batch_instances): ssbvb layers of non-overlapping instances, and the groups
+  // (package and level) drawn with one filter dispatch and one billboard draw each (points: one draw each).
+  int batch_layers = 0;
+  int batch_groups = 0;
   std::uint64_t slots_filled = 0;                  // SSBVB slots (or ray tracer pixels) with a voxel
   double mean_steps = 0;                           // march / traversal loop steps per filled slot
   std::uint32_t max_steps = 0;
@@ -161,9 +171,15 @@ class Renderer {
   std::vector<InstancePass> plan_instances(const Scene& scene, const Camera& camera, const DepthRange& depth,
                                            FrameStats& stats);
   void draw_voxel_instance(InstancePass& pass, FrameStats& stats);
+  // The batched passes of all `passes` (ssbvb with the filled-slot draw, or points).
+  void draw_batched_ssbvb(const std::vector<InstancePass>& passes, FrameStats& stats);
+  void draw_batched_points(const std::vector<InstancePass>& passes, FrameStats& stats);
+  // Uploads the frame's instance table (shaders/instance_table.glsl) for `order`; `bit_bases` as its ids.y.
+  void upload_instance_table(const std::vector<const InstancePass*>& order,
+                             const std::vector<std::uint32_t>& bit_bases);
   void begin_pass(const char* name);
   void end_pass();
-  const ShaderProgram& filter_program(const GpuLookupTable& table);
+  const ShaderProgram& filter_program(const GpuLookupTable& table, bool batched = false);
 
   RenderSettings settings_;
   std::unique_ptr<Targets> targets_;
@@ -177,6 +193,8 @@ class Renderer {
   std::vector<unsigned> free_queries_;       // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
   std::unique_ptr<LevelStreamer> streamer_;  // settings.gpu_budget_bytes > 0
   std::vector<const GpuLookupTable*> counted_lookups_;  // this frame's, for FrameStats::pages_resident
+  struct BatchBuffers;
+  std::unique_ptr<BatchBuffers> batch_;  // the batched passes' per-frame buffers (grown on demand)
 };
 
 }  // namespace vxp

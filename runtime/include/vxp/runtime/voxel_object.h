@@ -29,6 +29,7 @@ class GpuProxy {
   GpuProxy(const GpuProxy&) = delete;
   GpuProxy& operator=(const GpuProxy&) = delete;
   void draw() const;
+  void draw_instances(int count) const;  // `count` instances of it in one draw (gl_InstanceID 0..count-1)
   std::uint32_t triangle_count() const { return triangles_; }
   std::uint64_t gpu_bytes() const { return bytes_; }
 

@@ -1,0 +1,24 @@
+// The frame's instance table for the batched SSBVB passes (runtime/src/renderer.cpp, "Batched passes"):
+// one entry per drawn voxel instance, in the order the renderer batches them. A pass that draws many
+// instances at once finds each one's transforms, id and tint here instead of in uniforms. Needs
+// pixel_ray.glsl included first (instance_pixel_ray).
+struct FrameInstance {
+  mat4 model_view;       // normalized object space -> camera-relative view space
+  mat3 normal_to_view;   // inverse transpose of model_view's upper 3x3
+  mat3 view_to_object;   // inverse of model_view's upper 3x3 (double on the CPU)
+  vec4 camera_object;    // xyz: the eye in normalized object space; w: the pre-pass occlusion margin
+  vec4 tint;             // rgb: multiplies the albedo (linear)
+  ivec4 rect;            // the screen rectangle [xy, zw) its passes stay inside
+  uvec4 ids;             // x: object id; y: first bit of its points in the appended-point bits (~0: none)
+};
+layout(std430, binding = 10) readonly buffer FrameInstances { FrameInstance frame_instances[]; };
+
+// The ray of a pixel in instance `i`'s normalized space. The batched programs run pixel_ray() with the
+// view's own object uniforms (identity rotation, eye at the origin), which gives the camera's ray in view
+// space; mapping it with the instance's inverse model-view gives the ray a per-instance pass computes.
+void instance_pixel_ray(uint i, vec2 pixel_centre, out vec3 origin, out vec3 direction) {
+  vec3 view_origin, view_direction;
+  pixel_ray(pixel_centre, view_origin, view_direction);
+  origin = frame_instances[i].camera_object.xyz + frame_instances[i].view_to_object * view_origin;
+  direction = frame_instances[i].view_to_object * view_direction;
+}

@@ -183,7 +183,7 @@ nlohmann::json run_scene(const std::string& scene, const std::string& modes, con
   options.path_frames = path_frames;
   options.lookup = parse_lookup_backend(lookup);
   read_scene_file(scene);  // its errors before any GL work
-  fix_heap_mmap_threshold();  // as vxp render does: timed frames stream the same way
+  tune_heap_for_rendering();  // as vxp render does: timed frames stream the same way
   GlContext context;
   Progress progress("bench", options.modes.size() * (single ? 2 : 1), global.show_progress());
   return run_scene_bench(options, &progress);
@@ -268,7 +268,7 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
     if (!o->plot.empty() && std::system((python + " -c 'import matplotlib' 2>/dev/null").c_str()) != 0)
       throw Error(ErrorKind::environment, "--plot needs python3 with matplotlib (apt-get install python3-matplotlib)");
 
-    fix_heap_mmap_threshold();  // as vxp render does
+    tune_heap_for_rendering();  // as vxp render does
     GlContext context;
     const std::size_t cases = options.sizes.size() * (options.orbit_views + options.close_up) *
                               std::max<std::size_t>(options.levels.size(), 1) * options.modes.size();

@@ -251,7 +251,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
   check_image_path("-o", o.output, false);
   if (!o.aux.empty()) check_image_path("--aux", o.aux, true);
 
-  fix_heap_mmap_threshold();  // streaming churns level-sized blocks (tools/common/heap_settings.h)
+  tune_heap_for_rendering();  // streaming and llvmpipe churn the heap (tools/common/heap_settings.h)
   GlContext context;
   if (global.verbose)
     std::fprintf(stderr, "vxp render: %s, %s, OpenGL %s (EGL %s platform; sparse textures: %s)\n",

@@ -8,10 +8,11 @@
 
 namespace vxp {
 
-void fix_heap_mmap_threshold() {
+void tune_heap_for_rendering() {
 #if defined(__GLIBC__)
   // glibc's own starting value; what matters is that it is set (which stops the raising).
   mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 64 * 1024 * 1024);
 #endif
 }
 

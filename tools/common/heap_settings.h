@@ -17,8 +17,8 @@ namespace vxp {
 // The trim threshold is raised to 64 MiB. Fixing the mmap threshold also stops glibc raising its trim threshold
 // with it, which then stays at 128 KiB: the heap's top is given back to the system whenever that much of it is
 // free. llvmpipe allocates a scene's bins in 64 KiB blocks and frees them when the scene is drawn, so every
-// scene of many triangles grew the heap again, page fault by page fault (the batched pre-pass of the 4096-bunny
-// grid: 3.4 s of a 4.0 s frame at 640x360, 0.9 s with the heap's top kept).
+// scene of many triangles grew the heap again, page fault by page fault (the 4096-bunny grid's batched frame at
+// 640x360: 4.0 s, 3.4 s of it in the pre-passes; 0.9 s with the heap's top kept; docs/BENCHMARKS.md).
 void tune_heap_for_rendering();
 
 }  // namespace vxp

@@ -12,11 +12,12 @@ namespace vxp::test {
 
 namespace {
 
-// Packages from an earlier build of the tests may come from other code: key the cache by this binary's
-// build tree (several trees on one machine must not remove each other's packages) and its build time.
-std::string build_tree() {
+// Packages from an earlier build of the tests may come from other code: key the cache by this binary (its
+// path: the test binaries of one tree, render_tests and batching_tests, and other trees on one machine must not
+// remove each other's packages, which their processes may be reading) and its build time.
+std::string cache_prefix() {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe");
-  return "render-packages-" + std::to_string(std::hash<std::string>{}(exe.parent_path().string())) + "-";
+  return "render-packages-" + std::to_string(std::hash<std::string>{}(exe.string())) + "-";
 }
 std::string build_stamp() {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe");
@@ -27,12 +28,12 @@ std::string build_stamp() {
 
 std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level) {
   const auto root = std::filesystem::temp_directory_path() / "vxp-tests";
-  const auto dir = root / (build_tree() + build_stamp());
+  const auto dir = root / (cache_prefix() + build_stamp());
   if (!std::filesystem::exists(dir)) {
     // Packages of earlier builds of this tree are stale: remove them once, when this build's folder is made.
     std::error_code ignored;
     for (const auto& entry : std::filesystem::directory_iterator(root, ignored))
-      if (entry.path().filename().string().rfind(build_tree(), 0) == 0)
+      if (entry.path().filename().string().rfind(cache_prefix(), 0) == 0)
         std::filesystem::remove_all(entry, ignored);
   }
   std::filesystem::create_directories(dir);

@@ -150,6 +150,31 @@ bool outside_frustum(const ObjectMatrices& m) {
   return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
 }
 
+// A bit per point, so that the filter appends a voxel's point once however many pixels find it
+// (ssbvb_filter.comp, appended_bits): grown on demand and cleared before each use.
+struct AppendedBits {
+  GLuint buffer = 0;
+  std::uint64_t words = 0;
+
+  AppendedBits() = default;
+  AppendedBits(const AppendedBits&) = delete;
+  AppendedBits& operator=(const AppendedBits&) = delete;
+  ~AppendedBits() { glDeleteBuffers(1, &buffer); }
+  // Room for `bits` bits (at least a word), every one cleared.
+  void clear(std::uint64_t bits) {
+    const std::uint64_t needed = std::max<std::uint64_t>((bits + 31) / 32, 1);
+    if (needed > words) {
+      glDeleteBuffers(1, &buffer);
+      glCreateBuffers(1, &buffer);
+      glNamedBufferStorage(buffer, GLsizeiptr(needed * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
+      words = needed;
+    }
+    const std::uint32_t zero = 0;
+    glClearNamedBufferSubData(buffer, GL_R32UI, 0, GLsizeiptr(needed * 4), GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  }
+  std::uint64_t bytes() const { return words * 4; }
+};
+
 }  // namespace
 
 struct Renderer::Targets {
@@ -158,8 +183,7 @@ struct Renderer::Targets {
   GLuint entry, world, prepass_depth;
   GLuint gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
   GLuint ssbvb, march_stats, billboard_stats, filled_ids, filled_draw;
-  GLuint appended_bits = 0;  // a bit per point of the drawn level (grown on demand)
-  std::uint64_t appended_words = 0;
+  AppendedBits appended;  // a bit per point of the drawn level
   GLuint empty_vertex_array;
 
   Targets(int w, int h) : width(w), height(h) {
@@ -196,26 +220,13 @@ struct Renderer::Targets {
     glDeleteTextures(std::size(textures), textures);
     const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
     glDeleteFramebuffers(std::size(fbos), fbos);
-    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats, filled_ids, filled_draw, appended_bits};
+    const GLuint buffers[] = {ssbvb, march_stats, billboard_stats, filled_ids, filled_draw};
     glDeleteBuffers(std::size(buffers), buffers);
     glDeleteVertexArrays(1, &empty_vertex_array);
   }
-  // The appended-point bits for `points` points, cleared.
-  void clear_appended(std::uint64_t points) {
-    const std::uint64_t words = std::max<std::uint64_t>((points + 31) / 32, 1);
-    if (words > appended_words) {
-      glDeleteBuffers(1, &appended_bits);
-      glCreateBuffers(1, &appended_bits);
-      glNamedBufferStorage(appended_bits, GLsizeiptr(words * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
-      appended_words = words;
-    }
-    const std::uint32_t zero = 0;
-    glClearNamedBufferSubData(appended_bits, GL_R32UI, 0, GLsizeiptr(words * 4), GL_RED_INTEGER, GL_UNSIGNED_INT,
-                              &zero);
-  }
   std::uint64_t bytes() const {
     // 8+16+8+4+8+8+4+16+16+4 bytes of targets a pixel, a u32 SSBVB slot and a u32 filled-slot entry.
-    return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4) + appended_words * 4;
+    return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4) + appended.bytes();
   }
 };
 
@@ -226,7 +237,7 @@ struct Renderer::Programs {
   ShaderProgram resolve{{"fullscreen.vert", "voxel_resolve.frag"}};
   ShaderProgram smooth{{"fullscreen.vert", "smooth_normals.frag"}};
   ShaderProgram shade{{"fullscreen.vert", "deferred_shading.frag"}};
-  std::unique_ptr<ShaderProgram> raytrace;  // built on first use
+  std::unique_ptr<ShaderProgram> raytrace;                                           // built on first use
   std::map<std::pair<LookupBackend, bool>, std::unique_ptr<ShaderProgram>> filters;  // (back end, batched)
   // The batched passes' variants (INSTANCE_BATCHES), built on first use.
   std::unique_ptr<ShaderProgram> prepass_batched, rect_clear, billboard_batched;
@@ -234,14 +245,13 @@ struct Renderer::Programs {
 
 // The batched passes' buffers, grown on demand and refilled each frame (glNamedBufferData).
 struct Renderer::BatchBuffers {
-  GLuint instances = 0;       // the instance table (instance_table.glsl)
-  GLuint instance_seen = 0;   // a word per instance: a pre-pass fragment survived
-  GLuint tiles = 0;           // the filter dispatches' 8x8 tiles
-  GLuint draws = 0;           // an indirect draw command per group
-  GLuint filled_pairs = 0;    // (instance, point) per filled slot, each group in its part
-  GLuint slot_instances = 0;  // the instance of each SSBVB slot's point
-  GLuint appended_bits = 0;   // a bit per point of each instance of a layer (grown on demand)
-  std::uint64_t appended_words = 0;
+  GLuint instances = 0;                 // the instance table (instance_table.glsl)
+  GLuint instance_seen = 0;             // a word per instance: a pre-pass fragment survived
+  GLuint tiles = 0;                     // the filter dispatches' 8x8 tiles
+  GLuint draws = 0;                     // an indirect draw command per group
+  GLuint filled_pairs = 0;              // (instance, point) per filled slot, each group in its part
+  GLuint slot_instances = 0;            // the instance of each SSBVB slot's point
+  AppendedBits appended;                // a bit per point of each instance of a layer
   std::vector<std::uint8_t> tile_seen;  // append_rect_tiles's scratch
 
   BatchBuffers(int width, int height) {
@@ -252,27 +262,14 @@ struct Renderer::BatchBuffers {
     tile_seen.assign(std::size_t((width + 7) / 8) * ((height + 7) / 8), 0);
   }
   ~BatchBuffers() {
-    const GLuint buffers[] = {instances, instance_seen, tiles, draws, filled_pairs, slot_instances, appended_bits};
+    const GLuint buffers[] = {instances, instance_seen, tiles, draws, filled_pairs, slot_instances};
     glDeleteBuffers(std::size(buffers), buffers);
   }
   static void fill(GLuint buffer, const void* data, std::size_t bytes) {
     glNamedBufferData(buffer, GLsizeiptr(std::max<std::size_t>(bytes, 16)), nullptr, GL_STREAM_DRAW);
     if (bytes) glNamedBufferSubData(buffer, 0, GLsizeiptr(bytes), data);
   }
-  // `words` words of appended-point bits, cleared.
-  void clear_appended(std::uint64_t words) {
-    words = std::max<std::uint64_t>(words, 1);
-    if (words > appended_words) {
-      glDeleteBuffers(1, &appended_bits);
-      glCreateBuffers(1, &appended_bits);
-      glNamedBufferStorage(appended_bits, GLsizeiptr(words * 4), nullptr, GL_DYNAMIC_STORAGE_BIT);
-      appended_words = words;
-    }
-    const std::uint32_t zero = 0;
-    glClearNamedBufferSubData(appended_bits, GL_R32UI, 0, GLsizeiptr(words * 4), GL_RED_INTEGER, GL_UNSIGNED_INT,
-                              &zero);
-  }
-  std::uint64_t bytes(int width, int height) const { return std::uint64_t(width) * height * 12 + appended_words * 4; }
+  std::uint64_t bytes(int width, int height) const { return std::uint64_t(width) * height * 12 + appended.bytes(); }
 };
 
 Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
@@ -674,8 +671,8 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, t.filled_ids);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, t.filled_draw);
     if (settings_.draw_filled_slots_only) {
-      t.clear_appended(points.size());
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, t.appended_bits);
+      t.appended.clear(points.size());
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, t.appended.buffer);
     }
     glBindImageTexture(0, t.entry, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, t.ssbvb);
@@ -926,8 +923,8 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
   glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
 
   for (const Layer& layer : plan) {
-    if (layer.bits > 0) b.clear_appended((layer.bits + 31) / 32);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, b.appended_bits);
+    if (layer.bits > 0) b.appended.clear(layer.bits);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, b.appended.buffer);
 
     begin_pass("proxy");
     glBindFramebuffer(GL_FRAMEBUFFER, t.prepass_fbo);

@@ -18,7 +18,8 @@ namespace vxp {
 // with it, which then stays at 128 KiB: the heap's top is given back to the system whenever that much of it is
 // free. llvmpipe allocates a scene's bins in 64 KiB blocks and frees them when the scene is drawn, so every
 // scene of many triangles grew the heap again, page fault by page fault (the 4096-bunny grid's batched frame at
-// 640x360: 4.0 s, 3.4 s of it in the pre-passes; 0.9 s with the heap's top kept; docs/BENCHMARKS.md).
+// 640x360: 4.0 s, 3.4 s of it in the pre-passes; 0.9 s with the heap's top kept; docs/BENCHMARKS.md). The soak
+// keeps about 10 MiB more, as steadily: 228.5 MiB at frame 1, 256.6 at frame 1001, 257.6 at frame 10000.
 void tune_heap_for_rendering();
 
 }  // namespace vxp

@@ -150,6 +150,31 @@ bool outside_frustum(const ObjectMatrices& m) {
   return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
 }
 
+// Each pass's package, ranked by first appearance: batched passes sort by it, and the order must not depend on
+// the packages' addresses.
+template <typename Pass>
+std::vector<std::uint32_t> package_ranks(const std::vector<Pass>& passes) {
+  std::vector<const VoxelObject*> objects;
+  std::vector<std::uint32_t> rank(passes.size());
+  for (std::size_t i = 0; i < passes.size(); ++i) {
+    auto it = std::find(objects.begin(), objects.end(), passes[i].instance->object);
+    rank[i] = static_cast<std::uint32_t>(it - objects.begin());
+    if (it == objects.end()) objects.push_back(passes[i].instance->object);
+  }
+  return rank;
+}
+
+// The passes in ascending order of key(i) (a key that ends with i orders ties as they came).
+template <typename Pass, typename Key>
+std::vector<const Pass*> sorted_passes(const std::vector<Pass>& passes, Key key) {
+  std::vector<std::uint32_t> index(passes.size());
+  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::uint32_t>(i);
+  std::sort(index.begin(), index.end(), [&](std::uint32_t a, std::uint32_t c) { return key(a) < key(c); });
+  std::vector<const Pass*> order(index.size());
+  for (std::size_t k = 0; k < index.size(); ++k) order[k] = &passes[index[k]];
+  return order;
+}
+
 // A bit per point, so that the filter appends a voxel's point once however many pixels find it
 // (ssbvb_filter.comp, appended_bits): grown on demand and cleared before each use.
 struct AppendedBits {
@@ -821,21 +846,11 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
   std::vector<glm::ivec4> rects(passes.size());
   for (std::size_t i = 0; i < passes.size(); ++i) rects[i] = passes[i].rect;
   const std::vector<std::uint32_t> layers = overlap_layers(rects, t.width, t.height);
-  std::vector<const VoxelObject*> objects;  // by first appearance, so the order does not depend on addresses
-  std::vector<std::uint32_t> object_rank(passes.size());
-  for (std::size_t i = 0; i < passes.size(); ++i) {
-    auto it = std::find(objects.begin(), objects.end(), passes[i].instance->object);
-    object_rank[i] = static_cast<std::uint32_t>(it - objects.begin());
-    if (it == objects.end()) objects.push_back(passes[i].instance->object);
-  }
-  std::vector<std::uint32_t> index(passes.size());
-  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::uint32_t>(i);
-  auto key = [&](std::uint32_t i) {
+  const std::vector<std::uint32_t> object_rank = package_ranks(passes);
+  const std::vector<const InstancePass*> order = sorted_passes(passes, [&](std::uint32_t i) {
     return std::make_tuple(layers[i], object_rank[i], passes[i].level, passes[i].mirrored, passes[i].back_faces, i);
-  };
-  std::sort(index.begin(), index.end(), [&](std::uint32_t a, std::uint32_t c) { return key(a) < key(c); });
-  std::vector<const InstancePass*> order(index.size());
-  for (std::size_t k = 0; k < index.size(); ++k) order[k] = &passes[index[k]];
+  });
+  auto layer_of = [&](std::uint32_t k) { return layers[order[k] - passes.data()]; };  // of table entry k
 
   // Layers, and groups (package, level) inside them: ranges of the table.
   struct Group {
@@ -856,13 +871,13 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
   for (std::uint32_t k = 0; k < order.size();) {
     Layer layer{k, k, 0, {}};
     std::uint64_t filled_base = 0;
-    while (k < order.size() && layers[index[k]] == layers[index[layer.begin]]) {
+    while (k < order.size() && layer_of(k) == layer_of(layer.begin)) {
       Group g{k, k, static_cast<std::uint32_t>(tiles.size()), 0, static_cast<std::uint32_t>(commands.size())};
       const InstancePass& first = *order[k];
       group_rects.clear();
       std::uint64_t area = 0;
       const std::uint64_t points = first.instance->object->points(first.level).size();
-      for (; k < order.size() && layers[index[k]] == layers[index[layer.begin]] &&
+      for (; k < order.size() && layer_of(k) == layer_of(layer.begin) &&
              order[k]->instance->object == first.instance->object && order[k]->level == first.level;
            ++k) {
         const glm::ivec4& r = order[k]->rect;
@@ -914,10 +929,6 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
     programs.rect_clear =
         std::make_unique<ShaderProgram>(std::vector<std::string>{"rect_clear.vert", "rect_clear.frag"});
   }
-  if (!programs.billboard_batched)
-    programs.billboard_batched =
-        std::make_unique<ShaderProgram>(std::vector<std::string>{"billboard.vert", "billboard.geom", "billboard.frag"},
-                                        std::vector<std::string>{"INSTANCE_BATCHES"});
   const ObjectMatrices& view = passes.front().m;
   GLint depth_func = GL_LESS;
   glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
@@ -996,18 +1007,9 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
     end_pass();
     check_gl("batched SSBVB filter");
 
-    begin_pass("billboards");
-    glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
-    glEnable(GL_DEPTH_TEST);
-    glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    const ShaderProgram& p = *programs.billboard_batched;
-    p.use();
-    set_view_uniforms(p, view, t.width, t.height);
     // As per instance: a slot's voxel is visible by construction, never dropped as back-facing.
-    set_uniform(p, "backface_cos", -2.0f);
-    glUniform1i(p.uniform("count_billboards"), settings_.stats);
-    glUniform1i(p.uniform("id_source"), 2);
+    const ShaderProgram& p = use_batched_billboards(view, -2.0f, 2);
+    begin_pass("billboards");
     glBindVertexArray(t.empty_vertex_array);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, b.draws);
     for (const Group& g : layer.groups) {
@@ -1024,43 +1026,41 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
-// The points mode per package and level: one instanced draw of the level's points for all its instances.
-void Renderer::draw_batched_points(const std::vector<InstancePass>& passes, FrameStats& stats) {
-  if (passes.empty()) return;
-  Targets& t = *targets_;
-  if (!batch_) batch_ = std::make_unique<BatchBuffers>(t.width, t.height);
-  std::vector<const VoxelObject*> objects;
-  std::vector<std::uint32_t> object_rank(passes.size());
-  for (std::size_t i = 0; i < passes.size(); ++i) {
-    auto it = std::find(objects.begin(), objects.end(), passes[i].instance->object);
-    object_rank[i] = static_cast<std::uint32_t>(it - objects.begin());
-    if (it == objects.end()) objects.push_back(passes[i].instance->object);
-  }
-  std::vector<std::uint32_t> index(passes.size());
-  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::uint32_t>(i);
-  std::sort(index.begin(), index.end(), [&](std::uint32_t a, std::uint32_t c) {
-    return std::make_tuple(object_rank[a], passes[a].level, a) < std::make_tuple(object_rank[c], passes[c].level, c);
-  });
-  std::vector<const InstancePass*> order(index.size());
-  for (std::size_t k = 0; k < index.size(); ++k) order[k] = &passes[index[k]];
-  upload_instance_table(order, {});
-
+// The batched billboard program (built on first use, so before the pass's timer starts), bound with the G-buffer
+// and the voxel stencil, for the frame's `view`, dropping voxels facing away beyond `backface_cos`, its ids from
+// `id_source` (billboard.vert).
+const ShaderProgram& Renderer::use_batched_billboards(const ObjectMatrices& view, float backface_cos, int id_source) {
   Programs& programs = *programs_;
   if (!programs.billboard_batched)
     programs.billboard_batched =
         std::make_unique<ShaderProgram>(std::vector<std::string>{"billboard.vert", "billboard.geom", "billboard.frag"},
                                         std::vector<std::string>{"INSTANCE_BATCHES"});
-  begin_pass("billboards");
+  const Targets& t = *targets_;
   glBindFramebuffer(GL_FRAMEBUFFER, t.gbuffer_fbo);
   glEnable(GL_DEPTH_TEST);
   glStencilFunc(GL_ALWAYS, kStencilVoxel, 0xFF);
   glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   const ShaderProgram& p = *programs.billboard_batched;
   p.use();
-  set_view_uniforms(p, passes.front().m, t.width, t.height);
-  set_uniform(p, "backface_cos", settings_.backface_cos);
+  set_view_uniforms(p, view, t.width, t.height);
+  set_uniform(p, "backface_cos", backface_cos);
   glUniform1i(p.uniform("count_billboards"), settings_.stats);
-  glUniform1i(p.uniform("id_source"), 0);
+  glUniform1i(p.uniform("id_source"), id_source);
+  return p;
+}
+
+// The points mode per package and level: one instanced draw of the level's points for all its instances.
+void Renderer::draw_batched_points(const std::vector<InstancePass>& passes, FrameStats& stats) {
+  if (passes.empty()) return;
+  Targets& t = *targets_;
+  if (!batch_) batch_ = std::make_unique<BatchBuffers>(t.width, t.height);
+  const std::vector<std::uint32_t> object_rank = package_ranks(passes);
+  const std::vector<const InstancePass*> order =
+      sorted_passes(passes, [&](std::uint32_t i) { return std::make_tuple(object_rank[i], passes[i].level, i); });
+  upload_instance_table(order, {});
+
+  const ShaderProgram& p = use_batched_billboards(passes.front().m, settings_.backface_cos, 0);
+  begin_pass("billboards");
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, t.billboard_stats);
   glBindVertexArray(t.empty_vertex_array);
   for (std::uint32_t k = 0; k < order.size();) {

@@ -120,8 +120,8 @@ struct FrameStats {
   // (package and level) drawn with one filter dispatch and one billboard draw each (points: one draw each).
   int batch_layers = 0;
   int batch_groups = 0;
-  std::uint64_t slots_filled = 0;                  // SSBVB slots (or ray tracer pixels) with a voxel
-  double mean_steps = 0;                           // march / traversal loop steps per filled slot
+  std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
+  double mean_steps = 0;           // march / traversal loop steps per filled slot
   std::uint32_t max_steps = 0;
   std::uint64_t billboards = 0;                    // quads the geometry shader emitted
   std::uint64_t pages_resident = 0;                // of the lookup tables drawn this frame, each once
@@ -177,6 +177,7 @@ class Renderer {
   // Uploads the frame's instance table (shaders/instance_table.glsl) for `order`; `bit_bases` as its ids.y.
   void upload_instance_table(const std::vector<const InstancePass*>& order,
                              const std::vector<std::uint32_t>& bit_bases);
+  const ShaderProgram& use_batched_billboards(const ObjectMatrices& view, float backface_cos, int id_source);
   void begin_pass(const char* name);
   void end_pass();
   const ShaderProgram& filter_program(const GpuLookupTable& table, bool batched = false);

@@ -20,21 +20,12 @@ using namespace vxp;
 
 namespace {
 
+using test::at;
+using test::instance_of;
+using test::looking_at;
+
 std::filesystem::path sphere_package(std::uint32_t level = 7) {
   return test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), level);
-}
-
-VoxelInstance instance_of(VoxelObject& object, const glm::dmat4& transform, std::uint32_t id,
-                          glm::vec3 tint = glm::vec3(1)) {
-  VoxelInstance v(&object);
-  v.transform = transform;
-  v.id = id;
-  v.tint = tint;
-  return v;
-}
-
-glm::dmat4 at(double x, double y, double z, double scale = 1) {
-  return glm::scale(glm::translate(glm::dmat4(1), {x, y, z}), glm::dvec3(scale));
 }
 
 struct Frame {
@@ -61,13 +52,6 @@ int max_colour_difference(const FrameImages& a, const FrameImages& b) {
   for (std::size_t i = 0; i < a.colour.size(); ++i)
     worst = std::max(worst, std::abs(int(a.colour[i]) - int(b.colour[i])));
   return worst;
-}
-
-Camera looking_at(glm::dvec3 eye, glm::dvec3 target) {
-  Camera c;
-  c.eye = eye;
-  c.target = target;
-  return c;
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <functional>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/runtime/voxel_object.h"
@@ -33,8 +35,7 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
     // Packages of earlier builds of this tree are stale: remove them once, when this build's folder is made.
     std::error_code ignored;
     for (const auto& entry : std::filesystem::directory_iterator(root, ignored))
-      if (entry.path().filename().string().rfind(cache_prefix(), 0) == 0)
-        std::filesystem::remove_all(entry, ignored);
+      if (entry.path().filename().string().rfind(cache_prefix(), 0) == 0) std::filesystem::remove_all(entry, ignored);
   }
   std::filesystem::create_directories(dir);
   const auto path = dir / (name + "-L" + std::to_string(level) + ".vxp");
@@ -94,6 +95,25 @@ Camera orbit_around(const std::filesystem::path& package, double yaw, double pit
 
 double cell_size(const std::filesystem::path& package, std::uint32_t level) {
   return VoxelObject(package).cell_size_world(level);
+}
+
+glm::dmat4 at(double x, double y, double z, double scale) {
+  return glm::scale(glm::translate(glm::dmat4(1), {x, y, z}), glm::dvec3(scale));
+}
+
+VoxelInstance instance_of(VoxelObject& object, const glm::dmat4& transform, std::uint32_t id, glm::vec3 tint) {
+  VoxelInstance v(&object);
+  v.transform = transform;
+  v.id = id;
+  v.tint = tint;
+  return v;
+}
+
+Camera looking_at(glm::dvec3 eye, glm::dvec3 target) {
+  Camera c;
+  c.eye = eye;
+  c.target = target;
+  return c;
 }
 
 }  // namespace vxp::test

@@ -38,4 +38,11 @@ Camera orbit_around(const std::filesystem::path& package, double yaw, double pit
 // The world size of a cell of `level` of the package.
 double cell_size(const std::filesystem::path& package, std::uint32_t level);
 
+// Scene building for the instanced-scene tests: a translation with a uniform scale, an instance of `object`, and a
+// camera at `eye` looking at `target` (the other camera settings left at their defaults).
+glm::dmat4 at(double x, double y, double z, double scale = 1);
+VoxelInstance instance_of(VoxelObject& object, const glm::dmat4& transform, std::uint32_t id,
+                          glm::vec3 tint = glm::vec3(1));
+Camera looking_at(glm::dvec3 eye, glm::dvec3 target);
+
 }  // namespace vxp::test

@@ -16,32 +16,16 @@ using namespace vxp;
 
 namespace {
 
+using test::at;
+using test::instance_of;
+using test::looking_at;
+
 std::filesystem::path sphere_package() {
   return test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 7);
 }
 // A torus: its enclosing proxy covers the hole, where rays miss the nearer instance and must find the one behind.
 std::filesystem::path torus_package() {
   return test::converted_package("torus-batching", test::torus(0.8, 0.25, 48, 16), 7);
-}
-
-glm::dmat4 at(double x, double y, double z, double scale = 1) {
-  return glm::scale(glm::translate(glm::dmat4(1), {x, y, z}), glm::dvec3(scale));
-}
-
-VoxelInstance instance_of(VoxelObject& object, const glm::dmat4& transform, std::uint32_t id,
-                          glm::vec3 tint = glm::vec3(1)) {
-  VoxelInstance v(&object);
-  v.transform = transform;
-  v.id = id;
-  v.tint = tint;
-  return v;
-}
-
-Camera looking_at(glm::dvec3 eye, glm::dvec3 target) {
-  Camera c;
-  c.eye = eye;
-  c.target = target;
-  return c;
 }
 
 struct Frame {

@@ -45,9 +45,11 @@ vxp_add_test(render_tests LABEL render
           voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Batched instance passes against the per-instance ones (issue 7), on the render tests' packages.
+# Batched instance passes against the per-instance ones, and the box proxy of small instances (issue 7), on the
+# render tests' packages.
 vxp_add_test(batching_tests LABEL render
-  SOURCES runtime/batched_instances_test.cpp render/render_support.cpp voxelize/analytic_meshes.cpp
+  SOURCES runtime/batched_instances_test.cpp runtime/box_proxy_test.cpp render/render_support.cpp
+          voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import)
 target_include_directories(batching_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_compile_definitions(batching_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -106,6 +106,10 @@ void set_instance_uniforms(const ShaderProgram& p, const VoxelInstance& instance
   set_uniform(p, "instance_tint", instance.tint);
 }
 
+double steady_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 glm::vec3 srgb_to_linear(glm::vec3 c) {
   for (int i = 0; i < 3; ++i) c[i] = c[i] <= 0.04045f ? c[i] / 12.92f : std::pow((c[i] + 0.055f) / 1.055f, 2.4f);
   return c;
@@ -308,7 +312,8 @@ Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
 }
 
 Renderer::~Renderer() {
-  for (const PassTimer& timer : timers_) free_timers_.insert(free_timers_.end(), {timer.start, timer.end});
+  for (const PassTimer& timer : timers_)
+    if (timer.start) free_timers_.insert(free_timers_.end(), {timer.start, timer.end});
   if (!free_timers_.empty()) glDeleteQueries(static_cast<GLsizei>(free_timers_.size()), free_timers_.data());
 }
 
@@ -316,6 +321,12 @@ Renderer::~Renderer() {
 // queries around passes without draws with a raw timestamp.
 void Renderer::begin_pass(const char* name) {
   if (!settings_.stats) return;
+  if (settings_.finish_timed_passes) {
+    glFinish();
+    timers_.push_back({name, 0, 0});
+    pass_started_ms_ = steady_ms();
+    return;
+  }
   while (free_timers_.size() < 2) {
     GLuint query = 0;
     glCreateQueries(GL_TIMESTAMP, 1, &query);
@@ -330,7 +341,13 @@ void Renderer::begin_pass(const char* name) {
 }
 
 void Renderer::end_pass() {
-  if (settings_.stats) glQueryCounter(timers_.back().end, GL_TIMESTAMP);
+  if (!settings_.stats) return;
+  if (settings_.finish_timed_passes) {
+    glFinish();
+    timers_.back().cpu_ms = steady_ms() - pass_started_ms_;
+    return;
+  }
+  glQueryCounter(timers_.back().end, GL_TIMESTAMP);
 }
 
 const ShaderProgram& Renderer::filter_program(const GpuLookupTable& table, bool batched) {
@@ -379,6 +396,7 @@ struct Renderer::InstancePass {
   double distance;     // eye to the instance's grid bounds (0 inside)
   bool back_faces;     // the eye may be inside the proxy or the near plane cut it: draw its back faces
   bool mirrored;       // the model flips handedness: front faces wind clockwise
+  bool box_proxy;      // ssbvb: the pre-pass draws the proxy's bounding box (settings.box_proxy_pixels_per_triangle)
   unsigned query = 0;  // occlusion query over the proxy pre-pass (stats only)
 };
 
@@ -412,6 +430,11 @@ std::vector<Renderer::InstancePass> Renderer::plan_instances(const Scene& scene,
     if (streamer_ && settings_.gpu_budget_bytes > 0)
       pass.level = streamer_->level_for(*instance.object, pass.level, pass.distance);
     pass.rect = screen_rect(pass.m, t.width, t.height);
+    if (settings_.mode == RenderMode::ssbvb && settings_.box_proxy_pixels_per_triangle > 0) {
+      const double pixels = double(pass.rect.z - pass.rect.x) * (pass.rect.w - pass.rect.y);
+      pass.box_proxy = pixels < settings_.box_proxy_pixels_per_triangle * instance.object->proxy().triangle_count();
+      stats.objects_box_proxy += pass.box_proxy;
+    }
     passes.push_back(pass);
   }
   std::stable_sort(passes.begin(), passes.end(),
@@ -565,10 +588,15 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
 
   if (settings_.stats) {
     for (const PassTimer& timer : timers_) {
-      GLuint64 start = 0, end = 0;
-      glGetQueryObjectui64v(timer.start, GL_QUERY_RESULT, &start);
-      glGetQueryObjectui64v(timer.end, GL_QUERY_RESULT, &end);
-      const double ms = end > start ? (end - start) / 1e6 : 0.0;
+      double ms = timer.cpu_ms;
+      if (timer.start) {
+        GLuint64 start = 0, end = 0;
+        glGetQueryObjectui64v(timer.start, GL_QUERY_RESULT, &start);
+        glGetQueryObjectui64v(timer.end, GL_QUERY_RESULT, &end);
+        ms = end > start ? (end - start) / 1e6 : 0.0;
+        free_timers_.push_back(timer.start);
+        free_timers_.push_back(timer.end);
+      }
       // Passes of the same name (one per instance) are summed, in the order they first ran.
       auto same = std::find_if(stats.gpu_ms.begin(), stats.gpu_ms.end(),
                                [&](const auto& pass) { return pass.first == timer.name; });
@@ -577,8 +605,6 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
       else
         same->second += ms;
       stats.gpu_total_ms += ms;
-      free_timers_.push_back(timer.start);
-      free_timers_.push_back(timer.end);
     }
     timers_.clear();
     std::uint32_t march[4] = {}, billboards = 0;
@@ -674,7 +700,7 @@ void Renderer::draw_voxel_instance(InstancePass& pass, FrameStats& stats) {
       free_queries_.pop_back();
       glBeginQuery(GL_ANY_SAMPLES_PASSED, pass.query);
     }
-    proxy.draw();
+    proxy.draw(pass.box_proxy);
     if (settings_.stats) glEndQuery(GL_ANY_SAMPLES_PASSED);
     glDisable(GL_CULL_FACE);
     glFrontFace(GL_CCW);
@@ -848,7 +874,8 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
   const std::vector<std::uint32_t> layers = overlap_layers(rects, t.width, t.height);
   const std::vector<std::uint32_t> object_rank = package_ranks(passes);
   const std::vector<const InstancePass*> order = sorted_passes(passes, [&](std::uint32_t i) {
-    return std::make_tuple(layers[i], object_rank[i], passes[i].level, passes[i].mirrored, passes[i].back_faces, i);
+    return std::make_tuple(layers[i], object_rank[i], passes[i].level, passes[i].mirrored, passes[i].back_faces,
+                           passes[i].box_proxy, i);
   });
   auto layer_of = [&](std::uint32_t k) { return layers[order[k] - passes.data()]; };  // of table entry k
 
@@ -957,11 +984,12 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
     glUniform1i(pre.uniform("occlusion_test"), settings_.occlusion_culling);
     glBindTextureUnit(1, t.position);
     for (std::uint32_t k = layer.begin; k < layer.end;) {
-      // A draw per run of one package and face setting (the levels of one package share its proxy).
+      // A draw per run of one package, face setting and proxy (the levels of one package share its proxy).
       const InstancePass& first = *order[k];
       std::uint32_t end = k;
       while (end < layer.end && order[end]->instance->object == first.instance->object &&
-             order[end]->mirrored == first.mirrored && order[end]->back_faces == first.back_faces)
+             order[end]->mirrored == first.mirrored && order[end]->back_faces == first.back_faces &&
+             order[end]->box_proxy == first.box_proxy)
         ++end;
       glUniform1i(pre.uniform("instance_base"), static_cast<GLint>(k));
       glFrontFace(first.mirrored ? GL_CW : GL_CCW);
@@ -969,7 +997,7 @@ void Renderer::draw_batched_ssbvb(const std::vector<InstancePass>& passes, Frame
         glEnable(GL_CULL_FACE);
         glCullFace(GL_BACK);
       }
-      first.instance->object->proxy().draw_instances(static_cast<int>(end - k));
+      first.instance->object->proxy().draw_instances(static_cast<int>(end - k), first.box_proxy);
       glDisable(GL_CULL_FACE);
       glFrontFace(GL_CCW);
       k = end;

@@ -3,6 +3,8 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "vxp/formats/error.h"
@@ -13,18 +15,44 @@
 
 namespace vxp {
 
+namespace {
+constexpr std::uint32_t kBoxTriangles = 12;
+
+// The bounding box of `mesh`'s vertices as 8 vertices and 12 triangles appended to it, counter-clockwise seen
+// from outside like the proxy's own.
+void append_bounding_box(ProxyMesh& mesh) {
+  std::array<float, 3> lo{1, 1, 1}, hi{-1, -1, -1};
+  for (const auto& p : mesh.positions)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  if (mesh.positions.empty()) lo = hi = {0, 0, 0};
+  const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+  for (int i = 0; i < 8; ++i)
+    mesh.positions.push_back({i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]});
+  // Corner i has x = bit 0, y = bit 1, z = bit 2; two triangles a face, wound outwards.
+  const std::uint32_t faces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                     {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& f : faces) {
+    mesh.triangles.push_back({base + f[0], base + f[1], base + f[2]});
+    mesh.triangles.push_back({base + f[0], base + f[2], base + f[3]});
+  }
+}
+}  // namespace
+
 GpuProxy::GpuProxy(const PackageReader& reader) {
   const SectionInfo* section = reader.find(pkg::SectionKind::proxy_mesh);
   if (!section)
     throw_bad_input(reader.path(), "proxy_mesh", "the package has no proxy (run `vxp simplify-proxy` on it)");
-  const ProxyMesh mesh = decode_proxy_mesh(reader.read(*section), reader.where(*section));
+  ProxyMesh mesh = decode_proxy_mesh(reader.read(*section), reader.where(*section));
   triangles_ = static_cast<std::uint32_t>(mesh.triangles.size());
+  append_bounding_box(mesh);
   glCreateVertexArrays(1, &vertex_array_);
   glCreateBuffers(2, buffers_);
-  const std::size_t vertex_bytes = std::max<std::size_t>(mesh.positions.size() * 12, 12);
-  const std::size_t index_bytes = std::max<std::size_t>(mesh.triangles.size() * 12, 12);
-  glNamedBufferStorage(buffers_[0], vertex_bytes, mesh.positions.empty() ? nullptr : mesh.positions.data(), 0);
-  glNamedBufferStorage(buffers_[1], index_bytes, mesh.triangles.empty() ? nullptr : mesh.triangles.data(), 0);
+  const std::size_t vertex_bytes = mesh.positions.size() * 12, index_bytes = mesh.triangles.size() * 12;
+  glNamedBufferStorage(buffers_[0], vertex_bytes, mesh.positions.data(), 0);
+  glNamedBufferStorage(buffers_[1], index_bytes, mesh.triangles.data(), 0);
   glVertexArrayVertexBuffer(vertex_array_, 0, buffers_[0], 0, 12);
   glVertexArrayAttribFormat(vertex_array_, 0, 3, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(vertex_array_, 0, 0);
@@ -39,14 +67,13 @@ GpuProxy::~GpuProxy() {
   glDeleteVertexArrays(1, &vertex_array_);
 }
 
-void GpuProxy::draw() const {
-  glBindVertexArray(vertex_array_);
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(triangles_ * 3), GL_UNSIGNED_INT, nullptr);
-}
+void GpuProxy::draw(bool box) const { draw_instances(1, box); }
 
-void GpuProxy::draw_instances(int count) const {
+void GpuProxy::draw_instances(int count, bool box) const {
   glBindVertexArray(vertex_array_);
-  glDrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(triangles_ * 3), GL_UNSIGNED_INT, nullptr, count);
+  const std::uint32_t first = box ? triangles_ : 0, triangles = box ? kBoxTriangles : triangles_;
+  glDrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(triangles * 3), GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(std::uintptr_t(first) * 12), count);
 }
 
 VoxelObject::VoxelObject(const std::filesystem::path& package, const glm::dmat4& placement)

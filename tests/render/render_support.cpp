@@ -64,6 +64,14 @@ RenderSettings test_settings(int size, RenderMode mode, int lod) {
   return s;
 }
 
+RenderedFrame render_scene(const Scene& scene, const RenderSettings& settings, const Camera& camera) {
+  Renderer renderer(settings);
+  RenderedFrame f;
+  f.stats = renderer.render(scene, camera);
+  f.images = renderer.read_back();
+  return f;
+}
+
 FrameImages render_package(const std::filesystem::path& package, const RenderSettings& settings, const Camera& camera,
                            const glm::dmat4& placement, FrameStats* stats) {
   VoxelObject object(package, placement);

@@ -28,6 +28,12 @@ RenderSettings test_settings(int size, RenderMode mode, int lod = -1);
 // Renders one frame of the package (and of `meshes`) and reads it back. Needs a current context.
 FrameImages render_package(const std::filesystem::path& package, const RenderSettings& settings, const Camera& camera,
                            const glm::dmat4& placement = glm::dmat4(1), FrameStats* stats = nullptr);
+// One frame of `scene` by a new renderer, read back with its counters. Needs a current context.
+struct RenderedFrame {
+  FrameImages images;
+  FrameStats stats;
+};
+RenderedFrame render_scene(const Scene& scene, const RenderSettings& settings, const Camera& camera);
 // Renders the triangles alone (the `mesh` reference).
 FrameImages render_mesh(const MeshData& mesh, const RenderSettings& settings, const Camera& camera,
                         const glm::dmat4& placement = glm::dmat4(1));

@@ -28,18 +28,11 @@ std::filesystem::path torus_package() {
   return test::converted_package("torus-batching", test::torus(0.8, 0.25, 48, 16), 7);
 }
 
-struct Frame {
-  FrameImages images;
-  FrameStats stats;
-};
+using Frame = test::RenderedFrame;
 
 Frame render(const Scene& scene, RenderSettings settings, const Camera& camera, bool batched) {
   settings.batch_instances = batched;
-  Renderer renderer(settings);
-  Frame f;
-  f.stats = renderer.render(scene, camera);
-  f.images = renderer.read_back();
-  return f;
+  return test::render_scene(scene, settings, camera);
 }
 
 // The batched frame against the per-instance one: ids per pixel identical, depth within a thousandth of the
@@ -96,6 +89,10 @@ TEST(BatchedInstances, OverlappingGridEqualsPerInstancePasses) {
   EXPECT_GE(batched.stats.objects_per_level.size(), 2u) << "several levels";
   EXPECT_GT(batched.stats.batch_layers, 3) << "overlapping rectangles go to different layers";
   EXPECT_LT(batched.stats.batch_groups, batched.stats.objects_drawn * 2 / 3) << "and many instances share a draw";
+  // The far instances' pre-passes draw their proxy's box, the near ones' their proxy: both in the same layers.
+  EXPECT_GT(batched.stats.objects_box_proxy, 10);
+  EXPECT_LT(batched.stats.objects_box_proxy, batched.stats.objects_drawn - 10);
+  EXPECT_EQ(batched.stats.objects_box_proxy, reference.stats.objects_box_proxy);
 }
 
 // Mirrored, scaled, rotated and tinted instances crossing each other, and the eye inside the proxy of one

@@ -38,6 +38,7 @@ nlohmann::json time_frames(Renderer& renderer, const Scene& scene, const Camera&
           {"instances_drawn", last.objects_drawn},
           {"instances_culled", last.objects_culled},
           {"instances_occluded", last.objects_occluded},
+          {"instances_box_proxy", last.objects_box_proxy},
           {"instances_skipped", last.objects_skipped},
           {"instances_per_level", levels},
           {"filter_pixels", last.filter_pixels},

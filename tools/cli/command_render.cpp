@@ -55,6 +55,7 @@ struct RenderOptions {
   std::string background = "0,0,0";
   std::string offset = "0,0,0";
   bool stats = false;
+  std::string pass_timing = "queries";
   bool json_lines = false;
   int repeat = 1;
 };
@@ -127,6 +128,9 @@ RenderSettings settings_from(const RenderOptions& o) {
     throw Error(ErrorKind::usage, "--background '" + o.background + "': expected R,G,B in [0,1] (sRGB)");
   s.background = glm::vec3(bg);
   s.stats = o.stats;
+  if (o.pass_timing != "queries" && o.pass_timing != "finish")
+    throw Error(ErrorKind::usage, "--pass-timing '" + o.pass_timing + "': expected queries or finish");
+  s.finish_timed_passes = o.pass_timing == "finish";
   if (!(o.skip_below >= 0)) throw Error(ErrorKind::usage, "--skip-below must be 0 or more pixels");
   s.skip_below_pixels = o.skip_below;
   if (o.occlusion != "on" && o.occlusion != "off")
@@ -159,6 +163,7 @@ nlohmann::json stats_json(const FrameStats& stats) {
           {"objects_skipped", stats.objects_skipped},
           {"objects_drawn", stats.objects_drawn},
           {"objects_occluded", stats.objects_occluded},
+          {"objects_box_proxy", stats.objects_box_proxy},
           {"objects_per_level", per_level},
           {"filter_pixels", stats.filter_pixels},
           {"slots_filled", stats.slots_filled},
@@ -178,9 +183,10 @@ void print_stats(const FrameStats& stats) {
                static_cast<unsigned long long>(stats.billboards),
                static_cast<unsigned long long>(stats.pages_resident));
   std::fprintf(stderr,
-               "  instances: %d drawn (%d found hidden), %d outside the frustum, %d skipped; filter pixels %llu\n",
-               stats.objects_drawn, stats.objects_occluded, stats.objects_culled, stats.objects_skipped,
-               static_cast<unsigned long long>(stats.filter_pixels));
+               "  instances: %d drawn (%d found hidden, %d with the proxy's box), %d outside the frustum, %d skipped; "
+               "filter pixels %llu\n",
+               stats.objects_drawn, stats.objects_occluded, stats.objects_box_proxy, stats.objects_culled,
+               stats.objects_skipped, static_cast<unsigned long long>(stats.filter_pixels));
   if (stats.streaming) {
     const StreamingStats& s = stats.stream;
     std::fprintf(stderr,
@@ -416,6 +422,10 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--upload-budget", o->upload_budget_mb, "With --gpu-budget: MB uploaded per frame at most")
       ->capture_default_str();
   sub->add_flag("--stats", o->stats, "GPU time per pass, CPU time, SSBVB and march counts, GPU memory");
+  sub->add_option("--pass-timing", o->pass_timing,
+                  "--stats: time passes with GPU timestamp queries, or on the CPU with a glFinish around each "
+                  "(finish: for llvmpipe, whose timestamps do not split a frame)")
+      ->capture_default_str();
   sub->add_flag("--json-lines", o->json_lines,
                 "Print each frame's report (as --json has it, plus frame and rss_bytes) as one JSON line when it is "
                 "drawn, then a line with the rest; for long runs (scripts/soak)");

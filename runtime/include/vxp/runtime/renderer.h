@@ -62,6 +62,12 @@ struct RenderSettings {
   glm::vec3 background{0.0f, 0.0f, 0.0f};  // sRGB in [0,1]; PNG alpha is 0 there
   // Instances whose bounding sphere projects to a smaller diameter (pixels) are skipped; 0 draws all.
   float skip_below_pixels = 0.0f;
+  // ssbvb: an instance whose screen rectangle holds fewer pixels than this times its proxy's triangles draws the
+  // proxy's bounding box (12 triangles) in the pre-pass instead. Both enclose every voxel, so the frame is the
+  // same but for coarse levels' cubes at the silhouette, which the box may let a ray reach; a far instance's
+  // proxy has more triangles than pixels, and rasterizing them costs more than the march they save (the
+  // 4096-bunny grid: 2000 triangles each, about 900 pixels). 0: always the proxy.
+  float box_proxy_pixels_per_triangle = 1.0f;
   // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
   // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
   bool occlusion_culling = true;
@@ -77,6 +83,10 @@ struct RenderSettings {
   std::uint64_t upload_bytes_per_frame = 64ull << 20;
   bool wait_for_decodes = false;  // see LevelStreamer: frame counts to convergence independent of timing
   bool stats = false;             // GPU timer queries and counters (costs a little; off for timing runs)
+  // stats: time each pass on the CPU, waiting for the GPU (glFinish) before and after it, instead of with
+  // timestamp queries. llvmpipe runs a draw when its scene is flushed, not where the query sits, so its
+  // timestamps do not split a frame into passes; this does, at the cost of the overlap it takes away.
+  bool finish_timed_passes = false;
 };
 
 // One placement of a voxel object. Instances of one object share its GPU data (points, lookup tables,
@@ -114,6 +124,7 @@ struct FrameStats {
   int objects_skipped = 0;
   int objects_drawn = 0;
   int objects_occluded = 0;
+  int objects_box_proxy = 0;  // drawn instances whose pre-pass drew the proxy's box (box_proxy_pixels_per_triangle)
   std::map<std::uint32_t, int> objects_per_level;  // drawn instances by level
   std::uint64_t filter_pixels = 0;                 // pixels the filter (or ray tracer) dispatched over
   // Batched passes (settings.batch_instances): ssbvb layers of non-overlapping instances, and the groups
@@ -187,8 +198,10 @@ class Renderer {
   std::unique_ptr<Programs> programs_;
   struct PassTimer {
     std::string name;
-    unsigned start, end;  // GL_TIMESTAMP queries
+    unsigned start, end;  // GL_TIMESTAMP queries (0 with settings.finish_timed_passes)
+    double cpu_ms = 0;    // settings.finish_timed_passes: from glFinish before to glFinish after the pass
   };
+  double pass_started_ms_ = 0;     // settings.finish_timed_passes: when the open pass began
   std::vector<PassTimer> timers_;  // this frame's passes
   std::vector<unsigned> free_timers_;
   std::vector<unsigned> free_queries_;       // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)

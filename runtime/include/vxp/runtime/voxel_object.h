@@ -21,21 +21,24 @@ namespace vxp {
 class GpuPointCloud;
 class GpuSvo;
 
-// The proxy mesh on the GPU (vertex array with positions and indices, normalized object space).
+// The proxy mesh on the GPU (vertex array with positions and indices, normalized object space), and its
+// bounding box as a second, 12-triangle proxy: it encloses whatever the proxy encloses, so a pre-pass may draw
+// it instead where the proxy would have more triangles than pixels (RenderSettings::box_proxy_pixels_per_triangle).
 class GpuProxy {
  public:
   GpuProxy(const PackageReader& reader);
   ~GpuProxy();
   GpuProxy(const GpuProxy&) = delete;
   GpuProxy& operator=(const GpuProxy&) = delete;
-  void draw() const;
-  void draw_instances(int count) const;  // `count` instances of it in one draw (gl_InstanceID 0..count-1)
+  // The proxy, or its bounding box; `count` instances of it in one draw (gl_InstanceID 0..count-1).
+  void draw(bool box = false) const;
+  void draw_instances(int count, bool box = false) const;
   std::uint32_t triangle_count() const { return triangles_; }
   std::uint64_t gpu_bytes() const { return bytes_; }
 
  private:
   unsigned vertex_array_ = 0, buffers_[2] = {};
-  std::uint32_t triangles_ = 0;
+  std::uint32_t triangles_ = 0;  // the proxy's; the box's 12 follow them in the index buffer
   std::uint64_t bytes_ = 0;
 };
 

@@ -24,22 +24,9 @@ using test::at;
 using test::instance_of;
 using test::looking_at;
 
-std::filesystem::path sphere_package(std::uint32_t level = 7) {
-  return test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), level);
-}
-
-struct Frame {
-  FrameImages images;
-  FrameStats stats;
-};
-
-Frame render(const Scene& scene, const RenderSettings& settings, const Camera& camera) {
-  Renderer renderer(settings);
-  Frame f;
-  f.stats = renderer.render(scene, camera);
-  f.images = renderer.read_back();
-  return f;
-}
+using test::sphere_package;
+using Frame = test::RenderedFrame;
+using test::render_scene;
 
 std::size_t count_id(const FrameImages& f, std::uint32_t id) {
   std::size_t n = 0;
@@ -76,8 +63,8 @@ TEST(Instances, MatchTheirTrianglesWhereverTheyArePlaced) {
     reference.meshes.push_back(meshes.back().get());
   }
   const Camera camera = looking_at({0.5, 1.5, 6.5}, {0, 0, -0.6});
-  const Frame frame = render(voxels, test::test_settings(200, RenderMode::ssbvb, 8), camera);
-  const Frame mesh = render(reference, test::test_settings(200, RenderMode::mesh), camera);
+  const Frame frame = render_scene(voxels, test::test_settings(200, RenderMode::ssbvb, 8), camera);
+  const Frame mesh = render_scene(reference, test::test_settings(200, RenderMode::mesh), camera);
 
   const FrameComparison error = compare_frames(frame.images, mesh.images, object.cell_size_world(8));
   EXPECT_GE(error.silhouette_iou, 0.97);
@@ -130,8 +117,8 @@ TEST(Instances, OutsideTheFrustumCostNothing) {
     crowded.voxels.push_back(instance_of(object, at(-3 + 0.15 * i, 0, 9), 100 + i));  // behind the eye
     crowded.voxels.push_back(instance_of(object, at(40 + i, 0, 0), 200 + i));         // far to the right
   }
-  const Frame one = render(alone, settings, camera);
-  const Frame many = render(crowded, settings, camera);
+  const Frame one = render_scene(alone, settings, camera);
+  const Frame many = render_scene(crowded, settings, camera);
   EXPECT_EQ(many.stats.objects_culled, 80);
   EXPECT_EQ(many.stats.objects_drawn, 1);
   EXPECT_EQ(many.stats.filter_pixels, one.stats.filter_pixels);
@@ -154,8 +141,8 @@ TEST(Instances, OccludedInstanceIsCulledAndAVisibleOneNever) {
   front.voxels.push_back(instance_of(object, at(0, 0, 0, 1.5), 1));
   Scene hidden = front;
   hidden.voxels.push_back(instance_of(object, at(0.2, 0.1, -3, 0.5), 2));
-  const Frame alone = render(front, settings, camera);
-  const Frame with_hidden = render(hidden, settings, camera);
+  const Frame alone = render_scene(front, settings, camera);
+  const Frame with_hidden = render_scene(hidden, settings, camera);
   EXPECT_EQ(with_hidden.stats.objects_drawn, 2);
   EXPECT_EQ(with_hidden.stats.objects_occluded, 1);
   EXPECT_EQ(count_id(with_hidden.images, 2), 0u);
@@ -164,18 +151,18 @@ TEST(Instances, OccludedInstanceIsCulledAndAVisibleOneNever) {
   // The hidden instance marched nothing: the filled slots are the front one's.
   EXPECT_EQ(with_hidden.stats.slots_filled, alone.stats.slots_filled);
   settings.occlusion_culling = false;
-  const Frame unculled = render(hidden, settings, camera);
+  const Frame unculled = render_scene(hidden, settings, camera);
   EXPECT_GT(unculled.stats.slots_filled, alone.stats.slots_filled) << "without the test the hidden one marches";
   EXPECT_EQ(unculled.images.object_id, with_hidden.images.object_id) << "the test must not change the image";
   settings.occlusion_culling = true;
 
   Scene peeking = front;
   peeking.voxels.push_back(instance_of(object, at(1.9, 0.3, -3, 0.8), 2));
-  const Frame seen = render(peeking, settings, camera);
+  const Frame seen = render_scene(peeking, settings, camera);
   EXPECT_EQ(seen.stats.objects_occluded, 0);
   EXPECT_GT(count_id(seen.images, 2), 100u);
   settings.occlusion_culling = false;
-  const Frame seen_unculled = render(peeking, settings, camera);
+  const Frame seen_unculled = render_scene(peeking, settings, camera);
   EXPECT_EQ(seen.images.object_id, seen_unculled.images.object_id);
 }
 
@@ -188,7 +175,7 @@ TEST(Instances, EachInstanceIsDrawnAtTheLevelOfItsOwnSizeOnScreen) {
   Scene line;
   for (int i = 0; i < 12; ++i) line.voxels.push_back(instance_of(object, at(0, 0, -3.0 * i * i), i));
   const Camera camera = looking_at({1.5, 0.8, 4}, {0, 0, -60});
-  const Frame f = render(line, test::test_settings(160, RenderMode::ssbvb), camera);
+  const Frame f = render_scene(line, test::test_settings(160, RenderMode::ssbvb), camera);
   ASSERT_EQ(f.stats.objects_drawn, 12);
   EXPECT_GE(f.stats.objects_per_level.size(), 3u) << "several levels along the line";
   RenderSettings probe = test::test_settings(160, RenderMode::ssbvb);
@@ -209,7 +196,7 @@ TEST(Instances, FourThousandNinetySixInstancesRender) {
   const Camera camera = looking_at({0, 45, 120}, {0, 0, 0});
   RenderSettings settings = test::test_settings(192, RenderMode::ssbvb);
   settings.height = 108;
-  const Frame f = render(grid, settings, camera);
+  const Frame f = render_scene(grid, settings, camera);
   EXPECT_EQ(f.stats.objects_drawn + f.stats.objects_culled + f.stats.objects_skipped, 4096);
   EXPECT_GT(f.stats.objects_drawn, 3000);
   std::set<std::uint32_t> seen;
@@ -243,8 +230,8 @@ TEST(MixedScene, OcclusionBetweenTrianglesAndVoxelsIsRightBothWays) {
   Scene triangles;
   triangles.meshes = {&box_front, &box_behind, &sphere_mesh};
   const Camera camera = looking_at({0.3, 0.4, 5}, {0, 0, 0});
-  const Frame f = render(mixed, test::test_settings(160, RenderMode::ssbvb, 7), camera);
-  const Frame reference = render(triangles, test::test_settings(160, RenderMode::mesh), camera);
+  const Frame f = render_scene(mixed, test::test_settings(160, RenderMode::ssbvb, 7), camera);
+  const Frame reference = render_scene(triangles, test::test_settings(160, RenderMode::mesh), camera);
   const std::uint32_t base = mixed.mesh_id_base;
   std::size_t compared = 0, agree = 0, box_over_voxels = 0, voxels_over_box = 0;
   for (std::size_t i = 0; i < f.images.pixels(); ++i) {

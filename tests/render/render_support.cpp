@@ -6,6 +6,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "tests/voxelize/analytic_meshes.h"
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/runtime/voxel_object.h"
@@ -63,6 +64,12 @@ RenderSettings test_settings(int size, RenderMode mode, int lod) {
   s.stats = true;
   return s;
 }
+
+std::filesystem::path sphere_package(std::uint32_t level) {
+  return converted_package("icosphere-centred", icosphere({0, 0, 0}, 1.0, 5), level);
+}
+
+std::filesystem::path torus_package() { return converted_package("torus-batching", torus(0.8, 0.25, 48, 16), 7); }
 
 RenderedFrame render_scene(const Scene& scene, const RenderSettings& settings, const Camera& camera) {
   Renderer renderer(settings);

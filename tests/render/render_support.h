@@ -19,6 +19,12 @@ namespace vxp::test {
 // under the system temp folder by name, level and this binary's build time.
 std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level);
 
+// The packages the instanced-scene tests share: an icosphere of radius 1 about the origin (its default level 7),
+// and a torus (radii 0.8 and 0.25, level 7) whose enclosing proxy covers its hole, where rays that miss it must
+// find what lies behind.
+std::filesystem::path sphere_package(std::uint32_t level = 7);
+std::filesystem::path torus_package();
+
 // data/models/bunny.obj (scripts/fetch-model bunny), or nullopt when it has not been fetched.
 std::optional<std::filesystem::path> bunny_obj();
 

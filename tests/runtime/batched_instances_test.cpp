@@ -19,14 +19,8 @@ namespace {
 using test::at;
 using test::instance_of;
 using test::looking_at;
-
-std::filesystem::path sphere_package() {
-  return test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 7);
-}
-// A torus: its enclosing proxy covers the hole, where rays miss the nearer instance and must find the one behind.
-std::filesystem::path torus_package() {
-  return test::converted_package("torus-batching", test::torus(0.8, 0.25, 48, 16), 7);
-}
+using test::sphere_package;
+using test::torus_package;
 
 using Frame = test::RenderedFrame;
 

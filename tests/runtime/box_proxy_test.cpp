@@ -22,13 +22,8 @@ namespace {
 using test::at;
 using test::instance_of;
 using test::looking_at;
-
-std::filesystem::path sphere_package() {
-  return test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 7);
-}
-std::filesystem::path torus_package() {
-  return test::converted_package("torus-batching", test::torus(0.8, 0.25, 48, 16), 7);
-}
+using test::sphere_package;
+using test::torus_package;
 
 // Tori tilted so that their holes show a sphere behind them, and a sphere partly in front of a torus.
 Scene tori_and_spheres(VoxelObject& torus, VoxelObject& sphere) {

@@ -31,7 +31,14 @@ using vxp::test::CommandResult;
 
 CommandResult vxp_run(const std::string& args) { return vxp::test::run_command(std::string(VXP_BINARY) + " " + args); }
 
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+// Appended rather than "'" + ...: GCC 12 warns wrongly (a -Wrestrict false positive) where that concatenation
+// is inlined.
+std::string quoted(const fs::path& path) {
+  std::string text = "'";
+  text += path.string();
+  text += "'";
+  return text;
+}
 
 // A closed box, 2 x 1.2 x 0.6 centred on the origin (not a cube, so a turntable's frames differ).
 fs::path write_box_obj(const fs::path& dir) {
@@ -226,6 +233,24 @@ TEST_F(RenderCli, JsonStatsReportTheImagePassTimesSlotsAndLevel) {
   EXPECT_LE(stats["level"].get<int>(), 6);
 }
 
+// --pass-timing finish: each pass between two glFinish calls, so the passes' times add up to at most the frame's.
+TEST_F(RenderCli, FinishTimedPassesAddUpToAtMostTheFrameTime) {
+  const fs::path out = dir_ / "out.png";
+  const CommandResult run = render("--json --stats --pass-timing finish -o " + quoted(out) + " --size 96x64");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  nlohmann::json report;
+  ASSERT_NO_THROW(report = nlohmann::json::parse(run.out)) << run.out;
+  const auto& stats = report["frames"][0]["stats"];
+  double sum = 0;
+  for (const char* pass : {"clear", "proxy", "filter", "billboards", "smooth", "shade"}) {
+    ASSERT_TRUE(stats["gpu_ms"].contains(pass)) << pass << ": " << run.out;
+    EXPECT_GT(stats["gpu_ms"][pass].get<double>(), 0.0) << pass;
+    sum += stats["gpu_ms"][pass].get<double>();
+  }
+  EXPECT_NEAR(stats["gpu_total_ms"].get<double>(), sum, 1e-6 * sum);
+  EXPECT_LE(sum, stats["cpu_ms"].get<double>());
+}
+
 TEST_F(RenderCli, FramesWritesANumberedTurntableOfDifferentImages) {
   const fs::path out = dir_ / "t.png";
   const CommandResult run = render("-o " + quoted(out) + " --size 96x64 --frames 3");
@@ -293,9 +318,10 @@ TEST_F(RenderCli, BadOptionValuesAreUsageErrorsNamingTheOptionAndLeaveNoImage) {
     std::string args, named;
   };
   const Case cases[] = {
-      {"--size 0x10", "--size"},      {"--size abc", "--size"}, {"--mode foo", "--mode"},
-      {"--lookup dense", "--lookup"}, {"--lod 99", "--lod"},    {"--camera orbit:1", "--camera"},
-      {"--mode mesh", "--reference"},
+      {"--size 0x10", "--size"},      {"--size abc", "--size"},
+      {"--mode foo", "--mode"},       {"--lookup dense", "--lookup"},
+      {"--lod 99", "--lod"},          {"--camera orbit:1", "--camera"},
+      {"--mode mesh", "--reference"}, {"--pass-timing soon", "--pass-timing"},
   };
   for (const Case& c : cases) {
     const fs::path out = dir_ / "out.png";
@@ -371,8 +397,8 @@ TEST_F(RenderCli, RendersASceneFileFrameByFrameWithItsInstanceCounters) {
     "lights": [{"direction": [0, 0, 1]}],
     "camera": {"eye": [0, 0, 8], "target": [0, 0, 0]}})";
   const fs::path out = dir_ / "scene.png";
-  const CommandResult run = vxp_run("--json render " + quoted(scene) + " -o " + quoted(out) +
-                                    " --size 96x64 --frames 2 --stats");
+  const CommandResult run =
+      vxp_run("--json render " + quoted(scene) + " -o " + quoted(out) + " --size 96x64 --frames 2 --stats");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const auto report = nlohmann::json::parse(run.out);
   EXPECT_EQ(report["scene"], scene.string());

@@ -11,7 +11,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "render_support.h"
-#include "tests/voxelize/analytic_meshes.h"
 #include "vxp/runtime/gl_context.h"
 #include "vxp/runtime/voxel_object.h"
 

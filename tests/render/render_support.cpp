@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <functional>
+#include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -82,12 +83,11 @@ RenderedFrame render_scene(const Scene& scene, const RenderSettings& settings, c
 FrameImages render_package(const std::filesystem::path& package, const RenderSettings& settings, const Camera& camera,
                            const glm::dmat4& placement, FrameStats* stats) {
   VoxelObject object(package, placement);
-  Renderer renderer(settings);
   Scene scene;
   scene.voxels.push_back(&object);
-  const FrameStats s = renderer.render(scene, camera);
-  if (stats) *stats = s;
-  return renderer.read_back();
+  RenderedFrame frame = render_scene(scene, settings, camera);
+  if (stats) *stats = frame.stats;
+  return std::move(frame.images);
 }
 
 FrameImages render_mesh(const MeshData& mesh, const RenderSettings& settings, const Camera& camera,

@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/trigonometric.hpp>
+#include <limits>
 #include <optional>
 #include <tuple>
 
@@ -152,6 +153,32 @@ bool outside_frustum(const ObjectMatrices& m) {
     }
   }
   return std::any_of(std::begin(outside), std::end(outside), [](int n) { return n == 8; });
+}
+
+// For streaming (LevelStreamer::PageReach): where a box of normalized object space lies for the view. It is in
+// view unless it lies wholly outside a side of the view frustum or before its near plane, where no pixel's ray
+// reaches it (the far plane is not tested: the depth range encloses the scene), and near the view within a
+// frustum kAhead wider on each side.
+LevelStreamer::PageView box_view(const glm::dmat4& mvp, const glm::dvec3& lo, const glm::dvec3& hi) {
+  constexpr double kAhead = 0.5;  // of the view's half-width: a turn of about a third of the field of view
+  int outside[5] = {}, far_outside[4] = {};
+  double nearest = std::numeric_limits<double>::max();
+  for (int i = 0; i < 8; ++i) {
+    const glm::dvec4 c = mvp * glm::dvec4(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z, 1);
+    const double wide = (1 + kAhead) * c.w;
+    outside[0] += c.x < -c.w, far_outside[0] += c.x < -wide;
+    outside[1] += c.x > c.w, far_outside[1] += c.x > wide;
+    outside[2] += c.y < -c.w, far_outside[2] += c.y < -wide;
+    outside[3] += c.y > c.w, far_outside[3] += c.y > wide;
+    outside[4] += c.z > c.w;  // reversed Z: nearer than the near plane
+    nearest = std::min(nearest, c.w);
+  }
+  const auto any_all = [](const int* n, int count) { return std::any_of(n, n + count, [](int k) { return k == 8; }); };
+  LevelStreamer::PageView view;
+  view.in_view = !any_all(outside, 5);
+  view.near_view = !any_all(far_outside, 4) && outside[4] != 8;
+  view.depth = std::max(nearest, 0.0);
+  return view;
 }
 
 // Each pass's package, ranked by first appearance: batched passes sort by it, and the order must not depend on
@@ -427,8 +454,12 @@ std::vector<Renderer::InstancePass> Renderer::plan_instances(const Scene& scene,
     pass.back_faces = to_grid - 1.25 * grid.radius <= depth.near_plane;
     pass.mirrored = glm::determinant(glm::dmat3(instance.model())) < 0;
     pass.level = choose_level(instance, camera);
-    if (streamer_ && settings_.gpu_budget_bytes > 0)
-      pass.level = streamer_->level_for(*instance.object, pass.level, pass.distance);
+    if (streamer_ && settings_.gpu_budget_bytes > 0) {
+      const glm::dmat4 mvp = glm::dmat4(pass.m.projection) * glm::dmat4(pass.m.model_view);
+      pass.level =
+          streamer_->level_for(*instance.object, pass.level, pass.distance,
+                               [&](const glm::dvec3& lo, const glm::dvec3& hi) { return box_view(mvp, lo, hi); });
+    }
     pass.rect = screen_rect(pass.m, t.width, t.height);
     if (settings_.mode == RenderMode::ssbvb && settings_.box_proxy_pixels_per_triangle > 0) {
       const double pixels = double(pass.rect.z - pass.rect.x) * (pass.rect.w - pass.rect.y);

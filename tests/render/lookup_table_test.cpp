@@ -1,6 +1,7 @@
 // The lookup table on the GPU against the package's pages read on the CPU (formats/LookupPages).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "render_support.h"
@@ -49,6 +50,87 @@ TEST(GpuLookupTable, PagedTableHoldsEveryStoredCellAndNothingElse) {
       ASSERT_EQ(table.read_cell(c[0], c[1], c[2]), expected);
     }
   }
+}
+
+namespace {
+// Every page of `decoded` through `table`: a resident page reads back its first occupied cell and one cell
+// picked at random exactly, a page not resident reads EMPTY there.
+void expect_pages(const GpuLookupTable& table, const DecodedLookup& decoded, std::mt19937& random) {
+  const auto& h = decoded.header;
+  const std::size_t cells_per_page = std::size_t(h.page_size[0]) * h.page_size[1] * h.page_size[2];
+  std::uniform_int_distribution<std::size_t> any_cell(0, cells_per_page - 1);
+  for (std::uint32_t e = 0; e < decoded.entries.size(); ++e) {
+    const std::uint32_t* cells = decoded.cells.data() + e * cells_per_page;
+    const std::size_t first =
+        std::find_if(cells, cells + cells_per_page, [](auto c) { return c != kEmptyCell; }) - cells;
+    for (std::size_t c : {first, any_cell(random)}) {
+      const std::uint32_t x = c % h.page_size[0], y = (c / h.page_size[0]) % h.page_size[1],
+                          z = c / (std::size_t(h.page_size[0]) * h.page_size[1]);
+      const auto& p = decoded.entries[e].page;
+      ASSERT_EQ(table.read_cell(p[0] * h.page_size[0] + x, p[1] * h.page_size[1] + y, p[2] * h.page_size[2] + z),
+                table.page_resident(e) ? cells[c] : kEmptyCell)
+          << "page " << e << (table.page_resident(e) ? " (resident)" : " (not resident)") << ", cell " << c;
+    }
+  }
+}
+}  // namespace
+
+// A streamed table (LevelStreamer): pages uploaded and evicted in batches; after each batch the resident pages
+// read back exactly wherever the pool has moved them, the others read as empty, and the table holds the bytes
+// planned for that many pages.
+TEST(GpuLookupTable, StreamedPagesComeAndGoAndTheResidentOnesStayExact) {
+  const auto package = test::converted_package("torus", test::torus(1.0, 0.3, 96, 32), 8);
+  GlContext context;
+  const PackageReader reader(package);
+  const DecodedLookup decoded = decode_lookup(reader, 7);
+  const std::uint32_t count = static_cast<std::uint32_t>(decoded.entries.size());
+  ASSERT_GT(count, 40u);
+  const std::size_t cells_per_page =
+      std::size_t(decoded.header.page_size[0]) * decoded.header.page_size[1] * decoded.header.page_size[2];
+  const auto table = GpuLookupTable::without_pages(decoded, LookupBackend::paged);
+  EXPECT_EQ(table->page_count(), count);
+  EXPECT_EQ(table->pages_resident(), 0u);
+  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, 0));
+  std::mt19937 random(7);
+  expect_pages(*table, decoded, random);
+
+  auto cells_of = [&](const std::vector<std::uint32_t>& entries) {
+    std::vector<std::uint32_t> cells;
+    for (std::uint32_t e : entries)
+      cells.insert(cells.end(), decoded.cells.begin() + e * cells_per_page,
+                   decoded.cells.begin() + (e + 1) * cells_per_page);
+    return cells;
+  };
+  std::vector<std::uint32_t> odd, quarter, even;
+  for (std::uint32_t e = 0; e < count; ++e) (e % 2 ? odd : even).push_back(e);
+  for (std::uint32_t e = 1; e < count; e += 4) quarter.push_back(e);
+  even.resize(even.size() / 2);
+
+  table->update_pages({}, odd, cells_of(odd));
+  EXPECT_EQ(table->pages_resident(), odd.size());
+  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, odd.size()));
+  expect_pages(*table, decoded, random);
+
+  // Evict a quarter and upload half the even pages in one batch: the pool repacks around the holes.
+  table->update_pages(quarter, even, cells_of(even));
+  const std::uint64_t resident = odd.size() - quarter.size() + even.size();
+  EXPECT_EQ(table->pages_resident(), resident);
+  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
+  for (std::uint32_t e = 0; e < count; ++e)
+    EXPECT_EQ(table->page_resident(e), (e % 2 == 1 && e % 4 != 1) || (e % 2 == 0 && e / 2 < even.size())) << e;
+  expect_pages(*table, decoded, random);
+
+  // Pages already resident (upload) or not (evict) are skipped; a page past the directory or cells of the wrong
+  // size are usage errors that change nothing.
+  table->update_pages(quarter, odd, cells_of(odd));
+  EXPECT_EQ(table->pages_resident(), resident + quarter.size());
+  EXPECT_THROW(table->update_pages({}, std::vector<std::uint32_t>{count}, cells_of({0})), Error);
+  EXPECT_THROW(table->update_pages({}, std::vector<std::uint32_t>{0}, {}), Error);
+  EXPECT_EQ(table->pages_resident(), resident + quarter.size());
+  expect_pages(*table, decoded, random);
+
+  // A whole level uploaded at once holds what the planner says.
+  EXPECT_EQ(GpuLookupTable(decoded, LookupBackend::paged).gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded));
 }
 
 TEST(GpuLookupTable, SparseWithoutTheExtensionIsAnEnvironmentError) {

@@ -72,11 +72,11 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
   const std::uint64_t everything = all_levels_bytes(f.package);
 
   RenderSettings streamed = settings;
-  // Room for the wanted levels and the coarsest, with a little slack, but not for every level; one level
-  // uploaded per frame at most, so the convergence takes several frames.
+  // Room for the wanted levels and the coarsest, with a little slack, but not for every level; an eighth of
+  // that uploaded per frame at most, so the convergence takes several frames.
   streamed.gpu_budget_bytes = wanted + wanted / 4 + 65536;
   ASSERT_LT(streamed.gpu_budget_bytes, everything);
-  streamed.upload_bytes_per_frame = 1;
+  streamed.upload_bytes_per_frame = wanted / 8;
   streamed.wait_for_decodes = true;  // frames to converge independent of the machine's load
   VoxelObject object(f.package);
   Renderer renderer(streamed);
@@ -88,7 +88,10 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
     ASSERT_LE(stats.stream.resident_bytes, streamed.gpu_budget_bytes) << "frame " << frame;
     const auto held = object.gpu_bytes();
     ASSERT_LE(held.at("points") + held.at("lookup"), streamed.gpu_budget_bytes) << "frame " << frame;
-    ASSERT_LE(stats.stream.uploaded, 1u);
+    // Within the per-frame upload budget, unless one unit larger than it went alone.
+    ASSERT_TRUE(stats.stream.bytes_uploaded <= streamed.upload_bytes_per_frame ||
+                stats.stream.uploaded + stats.stream.pages_uploaded == 1)
+        << "frame " << frame << ": " << stats.stream.bytes_uploaded << " bytes uploaded";
     const FrameImages images = renderer.read_back();
     EXPECT_EQ(holes(images, reference), 0u) << "frame " << frame << ": streaming must not hole the image";
     if (stats.stream.instances_standing_in > 0) ++standing_in_frames;
@@ -102,7 +105,7 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
       EXPECT_EQ(stats.objects_per_level, reference_stats.objects_per_level);
     }
   }
-  EXPECT_GE(complete_at, 2) << "one level a frame: several frames to converge";
+  EXPECT_GE(complete_at, 2) << "an eighth of the wanted bytes a frame: several frames to converge";
   EXPECT_GE(standing_in_frames, 2);
 }
 
@@ -115,13 +118,27 @@ TEST(Streaming, ATooSmallBudgetGivesTheNearestTheirLevelsAndNeverExceedsIt) {
   const FrameStats reference_stats = unlimited.render(f.scene(unlimited_object), f.camera);
   const FrameImages reference = unlimited.read_back();
 
-  // Room for the finest wanted level (the nearest instance's) and the coarsest, little more.
-  VoxelObject probe(f.package);
-  const std::uint32_t finest = static_cast<std::uint32_t>(reference_stats.level);
-  const std::uint64_t finest_bytes =
-      probe.points(finest).gpu_bytes() + probe.lookup(finest, LookupBackend::automatic).gpu_bytes();
+  // What the view needs (the wanted levels and their pages in view), and what the nearest instance alone
+  // needs, both streamed to completion under a budget that holds everything.
+  auto needed_bytes = [&](std::size_t instances) {
+    RenderSettings ample = settings;
+    ample.gpu_budget_bytes = std::uint64_t(1) << 40;
+    ample.wait_for_decodes = true;
+    VoxelObject object(f.package);
+    Renderer renderer(ample);
+    Scene scene = f.scene(object);
+    scene.voxels.erase(scene.voxels.begin() + instances, scene.voxels.end());
+    for (int frame = 0; frame < 20; ++frame) {
+      const FrameStats stats = renderer.render(scene, f.camera);
+      if (stats.stream.pending == 0 && stats.stream.instances_standing_in == 0) return stats.stream.resident_bytes;
+    }
+    ADD_FAILURE() << "an ample budget did not complete the view";
+    return std::uint64_t(0);
+  };
+  const std::uint64_t view = needed_bytes(f.scene(unlimited_object).voxels.size()), nearest = needed_bytes(1);
+  ASSERT_LT(nearest, view);
   RenderSettings streamed = settings;
-  streamed.gpu_budget_bytes = finest_bytes + finest_bytes / 10 + 65536;
+  streamed.gpu_budget_bytes = nearest + (view - nearest) / 3;
   streamed.wait_for_decodes = true;
   VoxelObject object(f.package);
   Renderer renderer(streamed);
@@ -150,4 +167,60 @@ TEST(Streaming, ABudgetBelowTheCoarsestLevelIsAUsageError) {
     EXPECT_EQ(e.kind(), ErrorKind::usage);
     EXPECT_NE(std::string(e.what()).find("coarsest level"), std::string::npos) << e.what();
   }
+}
+
+// Pages are the unit streamed: with a view of part of the object, only the pages in the view frustum are
+// loaded at its level, and the converged frame is the unlimited one.
+TEST(Streaming, OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne) {
+  const Fixture f;
+  GlContext context;
+  RenderSettings settings = test::test_settings(160, RenderMode::ssbvb);
+  settings.lod = 8;
+  Camera camera;
+  camera.eye = {0.3, 0.2, 2.2};
+  camera.target = {0.9, 0.2, 0};  // the sphere's centre is near the left edge of the view
+  auto one = [](VoxelObject& object) {
+    Scene s;
+    s.voxels.emplace_back(&object);
+    return s;
+  };
+  VoxelObject unlimited_object(f.package);
+  Renderer unlimited(settings);
+  unlimited.render(one(unlimited_object), camera);
+  const FrameImages reference = unlimited.read_back();
+
+  RenderSettings streamed = settings;
+  streamed.gpu_budget_bytes = std::uint64_t(1) << 40;
+  streamed.upload_bytes_per_frame = 256 << 10;  // a few dozen pages a frame
+  streamed.wait_for_decodes = true;
+  VoxelObject object(f.package);
+  Renderer renderer(streamed);
+  const Scene scene = one(object);
+  int complete_at = -1;
+  std::uint64_t pages_uploaded = 0;
+  FrameStats stats;
+  for (int frame = 0; frame < 60 && complete_at < 0; ++frame) {
+    stats = renderer.render(scene, camera);
+    pages_uploaded += stats.stream.pages_uploaded;
+    const FrameImages images = renderer.read_back();
+    ASSERT_EQ(holes(images, reference), 0u) << "frame " << frame;
+    if (stats.stream.instances_standing_in == 0 && stats.stream.pending == 0) {
+      complete_at = frame;
+      EXPECT_EQ(images.object_id, reference.object_id);
+      int worst = 0;
+      for (std::size_t i = 0; i < images.colour.size(); ++i)
+        worst = std::max(worst, std::abs(int(images.colour[i]) - int(reference.colour[i])));
+      EXPECT_LE(worst, 1) << "the converged frame is the unlimited one";
+    }
+  }
+  ASSERT_GE(complete_at, 2) << "a few dozen pages a frame: several frames to converge";
+  EXPECT_EQ(stats.level, 8);
+  // Level 8 and level 7 below it (it stands in while level 8 streams) hold the pages in view.
+  ASSERT_TRUE(object.has_lookup(8, streamed.lookup) && object.has_lookup(7, streamed.lookup));
+  const GpuLookupTable &table = object.lookup(8, streamed.lookup), &below = object.lookup(7, streamed.lookup);
+  EXPECT_GT(table.pages_resident(), 0u);
+  EXPECT_LT(table.pages_resident(), table.page_count() * 7 / 10) << "pages outside the view stay on disk";
+  EXPECT_LT(below.pages_resident(), below.page_count() * 7 / 10);
+  EXPECT_EQ(pages_uploaded, table.pages_resident() + below.pages_resident()) << "each page uploaded once";
+  EXPECT_EQ(stats.stream.pages_evicted, 0u);
 }

@@ -157,6 +157,10 @@ nlohmann::json run_scene_bench(const SceneBenchOptions& o, Progress* progress) {
                            {"requested", s.requested},
                            {"uploaded", s.uploaded},
                            {"evicted", s.evicted},
+                           {"pages_requested", s.pages_requested},
+                           {"pages_uploaded", s.pages_uploaded},
+                           {"pages_evicted", s.pages_evicted},
+                           {"pages_resident", s.pages_resident},
                            {"bytes_uploaded", s.bytes_uploaded},
                            {"pending", s.pending},
                            {"instances_standing_in", s.instances_standing_in}});

@@ -144,10 +144,18 @@ RenderSettings settings_from(const RenderOptions& o) {
 }
 
 nlohmann::json streaming_json(const StreamingStats& s) {
-  return {{"budget_bytes", s.budget_bytes}, {"resident_bytes", s.resident_bytes},
-          {"requested", s.requested},       {"uploaded", s.uploaded},
-          {"evicted", s.evicted},           {"bytes_uploaded", s.bytes_uploaded},
-          {"pending", s.pending},           {"instances_standing_in", s.instances_standing_in}};
+  return {{"budget_bytes", s.budget_bytes},
+          {"resident_bytes", s.resident_bytes},
+          {"requested", s.requested},
+          {"uploaded", s.uploaded},
+          {"evicted", s.evicted},
+          {"pages_requested", s.pages_requested},
+          {"pages_uploaded", s.pages_uploaded},
+          {"pages_evicted", s.pages_evicted},
+          {"pages_resident", s.pages_resident},
+          {"bytes_uploaded", s.bytes_uploaded},
+          {"pending", s.pending},
+          {"instances_standing_in", s.instances_standing_in}};
 }
 
 nlohmann::json stats_json(const FrameStats& stats) {
@@ -190,11 +198,14 @@ void print_stats(const FrameStats& stats) {
   if (stats.streaming) {
     const StreamingStats& s = stats.stream;
     std::fprintf(stderr,
-                 "  streaming: %.1f of %.1f MiB resident; levels requested %llu, uploaded %llu (%.2f MiB), evicted "
-                 "%llu, pending %llu; %d instances drawn coarser while their level streams in\n",
-                 s.resident_bytes / 1048576.0, s.budget_bytes / 1048576.0, static_cast<unsigned long long>(s.requested),
-                 static_cast<unsigned long long>(s.uploaded), s.bytes_uploaded / 1048576.0,
-                 static_cast<unsigned long long>(s.evicted), static_cast<unsigned long long>(s.pending),
+                 "  streaming: %.1f of %.1f MiB resident (%.2f MiB uploaded); levels requested %llu, uploaded %llu, "
+                 "evicted %llu; lookup pages requested %llu, uploaded %llu, evicted %llu, resident %llu; pending "
+                 "%llu; %d instances drawn coarser while their level streams in\n",
+                 s.resident_bytes / 1048576.0, s.budget_bytes / 1048576.0, s.bytes_uploaded / 1048576.0,
+                 static_cast<unsigned long long>(s.requested), static_cast<unsigned long long>(s.uploaded),
+                 static_cast<unsigned long long>(s.evicted), static_cast<unsigned long long>(s.pages_requested),
+                 static_cast<unsigned long long>(s.pages_uploaded), static_cast<unsigned long long>(s.pages_evicted),
+                 static_cast<unsigned long long>(s.pages_resident), static_cast<unsigned long long>(s.pending),
                  s.instances_standing_in);
   }
   std::fprintf(stderr, "  gpu bytes:");
@@ -416,8 +427,8 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
                   "on: instances are drawn nearest first and a proxy pixel behind what is drawn starts no march")
       ->capture_default_str();
   sub->add_option("--gpu-budget", o->gpu_budget_mb,
-                  "Stream levels under this GPU memory budget for points and lookup tables, MB (0: no streaming; "
-                  "ssbvb and points modes)")
+                  "Stream under this GPU memory budget, MB: levels' points, and lookup tables page by page, only "
+                  "the pages in or near the view (0: no streaming; ssbvb and points modes)")
       ->capture_default_str();
   sub->add_option("--upload-budget", o->upload_budget_mb, "With --gpu-budget: MB uploaded per frame at most")
       ->capture_default_str();

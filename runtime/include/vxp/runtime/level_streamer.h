@@ -1,45 +1,73 @@
-// Streaming under a GPU memory budget (`--gpu-budget`): which levels of which packages are on the GPU.
+// Streaming under a GPU memory budget (`--gpu-budget`): which levels of which packages, and which pages of their
+// lookup tables, are on the GPU.
 //
-// The unit streamed is one level of one package: its points and, for the SSBVB, its lookup table (the
-// pages of a level are uploaded together, so a level is drawn only when all of it is there). Each frame the
-// renderer asks for the level every instance wants; a level that is not resident is requested, read from the
-// mapped package and decompressed on a worker thread, and uploaded by a later frame within a per-frame byte
-// budget, nearest instance first. Until then the finest resident level below it stands in, so streaming
-// makes an instance coarser for a few frames, never holed. The coarsest level of each package is loaded the
-// first time the package is seen and never evicted. When an upload would pass the budget, levels no
-// instance wants are evicted first (the least recently drawn first), then levels wanted only by instances
-// farther than the one the upload is for; a level drawn in the current frame never is.
+// Two units stream: a level of a package (its points and, for the SSBVB, its lookup table with no page in it)
+// and a page of a level's lookup table. Each frame the renderer asks for the level every instance wants and says
+// which of that level's pages the instance's rays can reach (those in its view frustum) and which lie near the
+// view (fetched ahead, after those in it); the same is asked of the level below, which stands in while pages of
+// the wanted one stream. Whatever of that is missing is requested, read from the mapped package and decompressed on a
+// worker thread, and uploaded by a later frame within a per-frame byte budget, nearest first. An instance is drawn at
+// its level only when the level and every page its rays can reach are resident; until then the finest level below it
+// that is complete for it stands in, so streaming makes an instance coarser for a few frames, never holed. The coarsest
+// level of each package is loaded whole the first time the package is seen and never evicted. When an upload would pass
+// the budget, what no instance wants is evicted first (the least recently drawn first), then what is wanted or
+// drawn only by instances farther than the one the upload is for (after the frame's draws: that instance is
+// drawn coarser next frame).
+//
+// Pages are the streamed unit of the SSBVB mode only: the points of a level are one unit (the billboards
+// fetch them by the id the lookup table gives, so they are not split), and the points mode streams levels.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
+#include <tuple>
 #include <utility>
+#include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "vxp/runtime/gpu_lookup_table.h"
 #include "vxp/runtime/gpu_point_cloud.h"
 
 namespace vxp {
 
+class PackageReader;
 class VoxelObject;
 
 struct StreamingStats {
   std::uint64_t budget_bytes = 0;
-  std::uint64_t resident_bytes = 0;  // after this frame's uploads and evictions
-  std::uint64_t requested = 0;       // levels asked for this frame that were neither resident nor on their way
-  std::uint64_t uploaded = 0;        // levels uploaded at the end of this frame
-  std::uint64_t evicted = 0;
+  std::uint64_t resident_bytes = 0;   // after this frame's uploads and evictions
+  std::uint64_t requested = 0;        // levels asked for this frame that were neither resident nor on their way
+  std::uint64_t uploaded = 0;         // levels uploaded at the end of this frame
+  std::uint64_t evicted = 0;          // levels
+  std::uint64_t pages_requested = 0;  // lookup pages, as the levels above
+  std::uint64_t pages_uploaded = 0;
+  std::uint64_t pages_evicted = 0;
+  std::uint64_t pages_resident = 0;  // lookup pages of streamed levels on the GPU after this frame
   std::uint64_t bytes_uploaded = 0;
-  std::uint64_t pending = 0;      // levels being decoded or waiting for an upload
-  int instances_standing_in = 0;  // drawn coarser than they wanted, their level not resident yet
+  std::uint64_t pending = 0;      // levels and pages being decoded or waiting for an upload
+  int instances_standing_in = 0;  // drawn coarser than they wanted, their level or a page of it not resident yet
 };
 
 class LevelStreamer {
  public:
-  // `lookups`: stream lookup tables too (the ssbvb mode), with `backend`. `wait_for_decodes`: end_frame waits
-  // for the decodes it started, so that how many frames the view takes to complete does not depend on the
-  // machine's speed (tests, reproducible benchmarks). Throws vxp::Error (usage) for a zero budget.
+  // Where a page lies for an instance: whether its rays can reach it (it is in the view frustum), whether it is
+  // near enough the view to be fetched ahead of need (a view that moves reaches it soon), and how far it is from
+  // the eye along the view (nearer pages are uploaded first).
+  struct PageView {
+    bool in_view = false;
+    bool near_view = false;  // in_view or close to it
+    double depth = 0;
+  };
+  // Called with a page's box in the package's normalized object space [-1,1]^3.
+  using PageReach = std::function<PageView(const glm::dvec3& lo, const glm::dvec3& hi)>;
+
+  // `lookups`: stream lookup tables too, page by page (the ssbvb mode), with `backend`. `wait_for_decodes`:
+  // end_frame waits for the decodes it started, so that how many frames the view takes to complete does not
+  // depend on the machine's speed (tests, reproducible benchmarks). Throws vxp::Error (usage) for a zero budget.
   LevelStreamer(std::uint64_t budget_bytes, std::uint64_t upload_bytes_per_frame, bool lookups, LookupBackend backend,
                 bool wait_for_decodes = false);
   ~LevelStreamer();  // waits for the decodes in flight
@@ -48,9 +76,10 @@ class LevelStreamer {
 
   void begin_frame();
   // The level to draw `object` at this frame when it wants `wanted` (a stored level), `distance` from the eye
-  // (nearer requests go first). Requests `wanted` when it is missing. Throws vxp::Error (usage) when the
-  // package's coarsest level alone does not fit the budget beside the other packages' coarsest levels.
-  std::uint32_t level_for(VoxelObject& object, std::uint32_t wanted, double distance);
+  // (nearer requests go first); `reach` says which pages its rays can reach (all of them when empty). Requests
+  // what is missing. Throws vxp::Error (usage) when the package's coarsest level alone does not fit the budget
+  // beside the other packages' coarsest levels.
+  std::uint32_t level_for(VoxelObject& object, std::uint32_t wanted, double distance, const PageReach& reach = {});
   // Starts decodes and uploads what has been decoded, within the budgets; fills `stats`. Rethrows a decode's
   // error (a damaged package).
   void end_frame(StreamingStats& stats);
@@ -58,31 +87,75 @@ class LevelStreamer {
   std::uint64_t resident_bytes() const { return resident_bytes_; }
 
  private:
-  using Key = std::pair<VoxelObject*, std::uint32_t>;
-  struct Decoded {
-    DecodedPoints points;
-    DecodedLookup lookup;
-  };
-  struct Resident {
-    std::uint64_t bytes = 0;
+  using LevelKey = std::pair<VoxelObject*, std::uint32_t>;
+  // A level (page == kWholeLevel: its points and its table without pages) or one page of its lookup table.
+  using Unit = std::tuple<VoxelObject*, std::uint32_t, std::uint32_t>;
+  static constexpr std::uint32_t kWholeLevel = 0xFFFFFFFFu;
+
+  struct Use {                     // what eviction ranks by
     std::uint64_t last_drawn = 0;  // frame number
-    std::uint64_t wanted_in = 0;   // the last frame an instance wanted exactly this level
+    std::uint64_t wanted_in = 0;   // the last frame an instance wanted it
     double wanted_distance = 0;    // the nearest such instance's distance in that frame
-    bool pinned = false;           // a package's coarsest level
+    void want(std::uint64_t frame, double distance);
+  };
+  struct Page : Use {
+    bool resident = false;          // as planned for the end of this frame
+    std::uint64_t uploaded_in = 0;  // frame number
+  };
+  struct Level : Use {
+    std::uint64_t bytes = 0;  // points and table: as planned while a frame plans, as allocated after it
+    std::uint64_t points_bytes = 0;
+    bool pinned = false;                       // a package's coarsest level, loaded whole
+    GpuLookupTable* table = nullptr;           // owned by the object; null without lookups
+    std::vector<Page> pages;                   // one per directory entry
+    std::uint64_t pages_resident = 0;          // as planned
+    std::vector<std::uint32_t> evict, upload;  // this frame's page changes, applied at its end
+    std::vector<std::uint32_t> upload_cells;
+  };
+  struct Decoded {
+    DecodedPoints points;              // a whole level
+    DecodedLookup directory;           // a whole level, with lookups: its pages' cells too when pinned
+    std::vector<std::uint32_t> cells;  // a page
   };
   struct Request {
-    double distance = 0;            // the nearest instance asking for it, this frame
-    std::uint64_t asked_in = 0;     // the last frame it was asked for
-    std::future<Decoded> decoding;  // invalid until started
+    double distance = 0;         // of the nearest instance asking for it, this frame
+    bool ahead = false;          // a page that instance asks for ahead of need, not in its view
+    double depth = 0;            // a page's distance from the eye along the view, for that instance
+    std::uint64_t asked_in = 0;  // the last frame it was asked for
+    bool decoding = false;
     std::unique_ptr<Decoded> ready;
   };
+  struct Job {  // units of one package decoded together on a worker thread
+    std::vector<Unit> units;
+    std::future<std::vector<Decoded>> result;
+  };
 
-  bool resident(const Key& key) const { return resident_.count(key) != 0; }
-  void load_now(const Key& key, bool pinned);  // decode and upload on this thread
-  std::uint64_t upload(const Key& key, Decoded& decoded, bool pinned);
-  // Evicts levels until `bytes` more fit: never a pinned level or one drawn this frame, first those no instance
-  // wants this frame (least recently drawn first), then those wanted only by instances farther than `distance`.
-  bool make_room(std::uint64_t bytes, double distance);
+  static std::vector<Decoded> decode(const PackageReader& reader, const std::vector<Unit>& units, bool lookups);
+  bool resident(const LevelKey& key) const { return levels_.count(key) != 0; }
+  void load_now(const LevelKey& key);  // decode and upload a whole level, pinned, on this thread
+  void upload_level(const LevelKey& key, Decoded& decoded, bool pinned);
+  void request(const Unit& unit, double distance, bool ahead, double depth);
+  struct ReachedPage {
+    std::uint32_t entry;
+    PageView view;
+  };
+  // Wants (or requests) a level and the pages of it near an instance's view; returns those pages.
+  std::vector<ReachedPage> ask_for(VoxelObject& object, std::uint32_t level, double distance, const PageReach& reach);
+  // The page directory of a level (read on first use) and its pages near the view (all of them, in view at
+  // `distance`, without `reach`).
+  const DecodedLookup& directory(const LevelKey& key);
+  std::vector<ReachedPage> reached_pages(const LevelKey& key, double distance, const PageReach& reach);
+  // Plans evictions until `bytes` more fit: never a pinned level or a page uploaded this frame, nor, with
+  // `keep_drawn` (before the frame's draws), what the frame draws; first what no instance wants this frame
+  // (least recently drawn first), then what is wanted (or drawn) only farther than `distance`. A level goes
+  // only once none of its pages is resident.
+  bool make_room(std::uint64_t bytes, double distance, bool keep_drawn);
+  void evict_level(std::map<LevelKey, Level>::iterator level);
+  // Bytes a streamed level plans to hold with `pages` of its pages resident.
+  std::uint64_t planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages);
+  void set_planned_bytes(const LevelKey& key, Level& level);
+  // Applies the planned evictions and uploads of every level (one repack each) and counts what was allocated.
+  void apply_page_changes();
 
   std::uint64_t budget_;
   std::uint64_t upload_per_frame_;
@@ -90,9 +163,11 @@ class LevelStreamer {
   LookupBackend backend_;
   bool wait_for_decodes_;
   std::uint64_t frame_ = 0;
-  std::uint64_t resident_bytes_ = 0;
-  std::map<Key, Resident> resident_;
-  std::map<Key, Request> requests_;
+  std::uint64_t resident_bytes_ = 0;  // as planned; the paged back end allocates exactly that
+  std::map<LevelKey, Level> levels_;
+  std::map<LevelKey, DecodedLookup> directories_;
+  std::map<Unit, Request> requests_;
+  std::vector<Job> jobs_;
   StreamingStats frame_stats_;
 };
 

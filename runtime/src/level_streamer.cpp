@@ -24,8 +24,8 @@ std::uint64_t planned_points_bytes(const DecodedPoints& points) {
 
 }  // namespace
 
-void LevelStreamer::Use::want(std::uint64_t frame, double distance) {
-  wanted_distance = wanted_in == frame ? std::min(wanted_distance, distance) : distance;
+void LevelStreamer::Use::want(std::uint64_t frame, const Priority& priority) {
+  if (wanted_in != frame || priority < wanted) wanted = priority;
   wanted_in = frame;
 }
 
@@ -139,7 +139,7 @@ void LevelStreamer::load_now(const LevelKey& key) {
   if (lookups_) decoded.directory = decode_lookup(key.first->reader(), key.second);
   const std::uint64_t bytes =
       planned_points_bytes(decoded.points) + (lookups_ ? GpuLookupTable::planned_gpu_bytes(decoded.directory) : 0);
-  if (!make_room(bytes, -1.0, true))
+  if (!make_room(bytes, Priority{0, -1.0, false}, true))  // before all that any instance wants
     throw Error(ErrorKind::usage, "--gpu-budget " + std::to_string(budget_ >> 20) +
                                       " MB: " + key.first->reader().path().string() + ": its coarsest level (" +
                                       std::to_string(key.second) + ", about " + std::to_string((bytes >> 20) + 1) +
@@ -148,12 +148,11 @@ void LevelStreamer::load_now(const LevelKey& key) {
   upload_level(key, decoded, true);
 }
 
-void LevelStreamer::request(const Unit& unit, double distance, bool ahead, double depth) {
+void LevelStreamer::request(const Unit& unit, const Priority& priority, double depth) {
   auto [it, inserted] = requests_.try_emplace(unit);
   Request& r = it->second;
-  if (r.asked_in != frame_ || std::make_tuple(distance, ahead, depth) < std::make_tuple(r.distance, r.ahead, r.depth)) {
-    r.distance = distance;
-    r.ahead = ahead;
+  if (r.asked_in != frame_ || std::make_pair(priority, depth) < std::make_pair(r.priority, r.depth)) {
+    r.priority = priority;
     r.depth = depth;
   }
   r.asked_in = frame_;
@@ -167,13 +166,14 @@ void LevelStreamer::evict_level(std::map<LevelKey, Level>::iterator level) {
   ++frame_stats_.evicted;
 }
 
-bool LevelStreamer::make_room(std::uint64_t bytes, double distance, bool keep_drawn) {
+bool LevelStreamer::make_room(std::uint64_t bytes, const Priority& need, bool keep_drawn) {
   auto evictable = [&](const Use& u) {
-    return !(keep_drawn && u.last_drawn == frame_) && !(u.wanted_in == frame_ && u.wanted_distance <= distance);
+    return !(keep_drawn && u.last_drawn == frame_) && !(u.wanted_in == frame_ && u.wanted <= need);
   };
-  auto rank = [&](const Use& u) {  // the lowest goes first
-    const bool wanted = u.wanted_in == frame_;
-    return std::make_pair(wanted ? 1 : 0, wanted ? -u.wanted_distance : double(u.last_drawn));
+  auto before = [&](const Use& a, const Use& b) {  // whether `a` goes before `b`
+    const bool a_wanted = a.wanted_in == frame_, b_wanted = b.wanted_in == frame_;
+    if (a_wanted != b_wanted) return !a_wanted;
+    return a_wanted ? b.wanted < a.wanted : a.last_drawn < b.last_drawn;
   };
   while (resident_bytes_ + bytes > budget_) {
     auto victim_level = levels_.end();
@@ -183,13 +183,13 @@ bool LevelStreamer::make_room(std::uint64_t bytes, double distance, bool keep_dr
       Level& level = it->second;
       if (level.pinned) continue;
       if (level.pages_resident == 0) {
-        if (evictable(level) && (!victim || rank(level) < rank(*victim)))
+        if (evictable(level) && (!victim || before(level, *victim)))
           victim_level = it, victim_page = kWholeLevel, victim = &level;
         continue;
       }
       for (std::uint32_t e = 0; e < level.pages.size(); ++e) {
         const Page& page = level.pages[e];
-        if (page.resident && page.uploaded_in != frame_ && evictable(page) && (!victim || rank(page) < rank(*victim)))
+        if (page.resident && page.uploaded_in != frame_ && evictable(page) && (!victim || before(page, *victim)))
           victim_level = it, victim_page = e, victim = &page;
       }
     }
@@ -224,20 +224,20 @@ void LevelStreamer::apply_page_changes() {
 }
 
 std::vector<LevelStreamer::ReachedPage> LevelStreamer::ask_for(VoxelObject& object, std::uint32_t level,
-                                                               double distance, const PageReach& reach) {
+                                                               double distance, const PageReach& reach, bool own) {
   const LevelKey key{&object, level};
   const auto found = levels_.find(key);
   if (found != levels_.end())
-    found->second.want(frame_, distance);
+    found->second.want(frame_, Priority::of(true, distance, !own));
   else
-    request({&object, level, kWholeLevel}, distance, false, 0);
+    request({&object, level, kWholeLevel}, Priority::of(true, distance, !own), 0);
   if (!lookups_ || (found != levels_.end() && found->second.pinned)) return {};
   auto pages = reached_pages(key, distance, reach);
   for (const ReachedPage& page : pages)
     if (found != levels_.end() && found->second.pages[page.entry].resident)
-      found->second.pages[page.entry].want(frame_, distance);
+      found->second.pages[page.entry].want(frame_, Priority::of(page.view.in_view, distance, !own));
     else
-      request({&object, level, page.entry}, distance, !page.view.in_view, page.view.depth);
+      request({&object, level, page.entry}, Priority::of(page.view.in_view, distance, !own), page.view.depth);
   return pages;
 }
 
@@ -252,8 +252,8 @@ std::uint32_t LevelStreamer::level_for(VoxelObject& object, std::uint32_t wanted
   // pages), and with about a quarter as many pages it is complete sooner.
   const auto wanted_at = std::lower_bound(levels.begin(), levels.end(), wanted);
   const std::uint32_t below = wanted_at == levels.begin() ? wanted : *(wanted_at - 1);
-  const auto wanted_pages = ask_for(object, wanted, distance, reach);
-  const auto below_pages = below != wanted ? ask_for(object, below, distance, reach) : wanted_pages;
+  const auto wanted_pages = ask_for(object, wanted, distance, reach, true);
+  const auto below_pages = below != wanted ? ask_for(object, below, distance, reach, false) : wanted_pages;
 
   // Draw the finest level at or below the wanted one whose pages in view are all resident (the coarsest's are).
   for (auto l = levels.rbegin(); l != levels.rend(); ++l) {
@@ -267,13 +267,13 @@ std::uint32_t LevelStreamer::level_for(VoxelObject& object, std::uint32_t wanted
     if (!std::all_of(pages.begin(), pages.end(),
                      [&](const ReachedPage& p) { return !p.view.in_view || level.pages[p.entry].resident; }))
       continue;
-    // What is drawn is wanted as much as what the instance asked for: only nearer requests may evict it.
+    // What is drawn is wanted as much as what the instance asked for, as its own level or standing in.
     level.last_drawn = frame_;
-    level.want(frame_, distance);
+    level.want(frame_, Priority::of(true, distance, *l != wanted));
     for (const ReachedPage& p : pages)
       if (p.view.in_view) {
         level.pages[p.entry].last_drawn = frame_;
-        level.pages[p.entry].want(frame_, distance);
+        level.pages[p.entry].want(frame_, Priority::of(true, distance, *l != wanted));
       }
     if (*l != wanted) ++frame_stats_.instances_standing_in;
     return *l;
@@ -285,15 +285,14 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
   // A request no instance made this frame (the view moved on) is dropped unless its decode is under way.
   for (auto it = requests_.begin(); it != requests_.end();)
     it = it->second.asked_in < frame_ && !it->second.decoding ? requests_.erase(it) : std::next(it);
-  // Requests of the nearest instances first (they fill the most pixels); of one instance what is in its view
-  // before what is fetched ahead, the coarser level's first (it stands in for the finer one, so it should be
-  // complete first), and of a level the nearer pages.
+  // Requests in the order of their need (Priority), except that of one instance and one need the coarser level
+  // goes first: it stands in for the finer one and, with fewer pages, is complete sooner. Then nearer pages.
   std::vector<std::map<Unit, Request>::iterator> order;
   for (auto it = requests_.begin(); it != requests_.end(); ++it) order.push_back(it);
   std::sort(order.begin(), order.end(), [](auto a, auto b) {
-    const Request &ra = a->second, &rb = b->second;
-    return std::make_tuple(ra.distance, ra.ahead, std::get<1>(a->first), ra.depth) <
-           std::make_tuple(rb.distance, rb.ahead, std::get<1>(b->first), rb.depth);
+    const Priority &pa = a->second.priority, &pb = b->second.priority;
+    return std::make_tuple(pa.tier, pa.distance, std::get<1>(a->first), a->second.depth) <
+           std::make_tuple(pb.tier, pb.distance, std::get<1>(b->first), b->second.depth);
   });
 
   // Start jobs for the nearest requests not yet under way: a level alone (its points take longest), or pages of
@@ -351,7 +350,7 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
       const std::uint64_t bytes = planned_points_bytes(r.ready->points) +
                                   (lookups_ ? GpuLookupTable::planned_gpu_bytes(r.ready->directory, 0) : 0);
       if (frame_stats_.bytes_uploaded > 0 && frame_stats_.bytes_uploaded + bytes > upload_per_frame_) break;
-      if (!make_room(bytes, r.distance, false)) continue;
+      if (!make_room(bytes, r.priority, false)) continue;
       upload_level(key, *r.ready, false);
       done.push_back(it->first);
       continue;
@@ -372,7 +371,7 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
         fits = true;
         break;
       }
-      if (!make_room(bytes, r.distance, false)) break;
+      if (!make_room(bytes, r.priority, false)) break;
       level = levels_.find(key);
     }
     if (!fits) continue;

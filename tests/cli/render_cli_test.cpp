@@ -251,6 +251,35 @@ TEST_F(RenderCli, FinishTimedPassesAddUpToAtMostTheFrameTime) {
   EXPECT_LE(sum, stats["cpu_ms"].get<double>());
 }
 
+// --gpu-budget: every frame reports its streaming counters; the lookup pages resident at the end are the
+// coarsest level's, loaded whole, and those uploaded since less those evicted; the budget holds.
+TEST_F(RenderCli, GpuBudgetReportsStreamingCountersThatAddUp) {
+  const fs::path out = dir_ / "s.png";
+  const CommandResult run = render("--json --stats --gpu-budget 64 --upload-budget 0.25 --lod 6 --frames 4 -o " +
+                                   quoted(out) + " --size 96x64");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  nlohmann::json report;
+  ASSERT_NO_THROW(report = nlohmann::json::parse(run.out)) << run.out;
+  ASSERT_EQ(report["frames"].size(), 4u) << run.out;
+  std::uint64_t requested = 0, uploaded = 0, evicted = 0;
+  for (const auto& frame : report["frames"]) {
+    const auto& s = frame["stats"]["streaming"];
+    ASSERT_TRUE(s.is_object()) << run.out;
+    for (const char* key :
+         {"budget_bytes", "resident_bytes", "requested", "uploaded", "evicted", "pages_requested", "pages_uploaded",
+          "pages_evicted", "pages_resident", "bytes_uploaded", "pending", "instances_standing_in"})
+      ASSERT_TRUE(s.contains(key) && s[key].is_number_integer()) << key << ": " << s.dump();
+    EXPECT_EQ(s["budget_bytes"].get<std::uint64_t>(), 64u << 20);
+    EXPECT_LE(s["resident_bytes"].get<std::uint64_t>(), 64u << 20);
+    requested += s["pages_requested"].get<std::uint64_t>();
+    uploaded += s["pages_uploaded"].get<std::uint64_t>();
+    evicted += s["pages_evicted"].get<std::uint64_t>();
+    EXPECT_EQ(s["pages_resident"].get<std::uint64_t>(), 1 + uploaded - evicted) << "the coarsest level has one page";
+  }
+  EXPECT_GT(requested, 0u);
+  EXPECT_GT(uploaded, 0u);
+}
+
 TEST_F(RenderCli, FramesWritesANumberedTurntableOfDifferentImages) {
   const fs::path out = dir_ / "t.png";
   const CommandResult run = render("-o " + quoted(out) + " --size 96x64 --frames 3");

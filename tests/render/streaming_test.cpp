@@ -118,39 +118,47 @@ TEST(Streaming, ATooSmallBudgetGivesTheNearestTheirLevelsAndNeverExceedsIt) {
   const FrameStats reference_stats = unlimited.render(f.scene(unlimited_object), f.camera);
   const FrameImages reference = unlimited.read_back();
 
-  // What the view needs (the wanted levels and their pages in view), and what the nearest instance alone
-  // needs, both streamed to completion under a budget that holds everything.
-  auto needed_bytes = [&](std::size_t instances) {
+  // What the nearest instance alone holds, streamed to completion under a budget that holds everything (its
+  // level's pages in and near the view, and the level below standing in).
+  const std::uint64_t nearest = [&] {
     RenderSettings ample = settings;
     ample.gpu_budget_bytes = std::uint64_t(1) << 40;
     ample.wait_for_decodes = true;
     VoxelObject object(f.package);
     Renderer renderer(ample);
     Scene scene = f.scene(object);
-    scene.voxels.erase(scene.voxels.begin() + instances, scene.voxels.end());
+    scene.voxels.resize(1, VoxelInstance(&object));
     for (int frame = 0; frame < 20; ++frame) {
       const FrameStats stats = renderer.render(scene, f.camera);
       if (stats.stream.pending == 0 && stats.stream.instances_standing_in == 0) return stats.stream.resident_bytes;
     }
     ADD_FAILURE() << "an ample budget did not complete the view";
     return std::uint64_t(0);
-  };
-  const std::uint64_t view = needed_bytes(f.scene(unlimited_object).voxels.size()), nearest = needed_bytes(1);
-  ASSERT_LT(nearest, view);
-  RenderSettings streamed = settings;
-  streamed.gpu_budget_bytes = nearest + (view - nearest) / 3;
-  streamed.wait_for_decodes = true;
-  VoxelObject object(f.package);
-  Renderer renderer(streamed);
-  const Scene scene = f.scene(object);
-  FrameStats stats;
-  for (int frame = 0; frame < 25; ++frame) {
-    stats = renderer.render(scene, f.camera);
-    ASSERT_LE(stats.stream.resident_bytes, streamed.gpu_budget_bytes) << "frame " << frame;
-    EXPECT_EQ(holes(renderer.read_back(), reference), 0u) << "frame " << frame;
+  }();
+
+  // Budgets from that down, until the farther instances cannot all have their levels: what the nearest needs
+  // less (pages ahead of the view, the level standing in) gives way first, so the first such budget still
+  // gives the nearest its level. Every frame of every budget holds it and shows no hole.
+  bool tight = false;
+  for (std::uint64_t budget = nearest; !tight && budget > nearest / 4; budget = budget * 17 / 20) {
+    RenderSettings streamed = settings;
+    streamed.gpu_budget_bytes = budget;
+    streamed.wait_for_decodes = true;
+    VoxelObject object(f.package);
+    Renderer renderer(streamed);
+    const Scene scene = f.scene(object);
+    FrameStats stats;
+    for (int frame = 0; frame < 25; ++frame) {
+      stats = renderer.render(scene, f.camera);
+      ASSERT_LE(stats.stream.resident_bytes, budget) << "frame " << frame;
+      ASSERT_EQ(holes(renderer.read_back(), reference), 0u) << "budget " << budget << ", frame " << frame;
+    }
+    tight = stats.stream.instances_standing_in > 0;
+    if (tight) {
+      EXPECT_EQ(stats.level, reference_stats.level) << "budget " << budget << ": the nearest at its level";
+    }
   }
-  EXPECT_EQ(stats.level, reference_stats.level) << "the nearest instance is drawn at its level";
-  EXPECT_GT(stats.stream.instances_standing_in, 0) << "the budget cannot hold every wanted level";
+  EXPECT_TRUE(tight) << "no budget down to a quarter of the nearest's made the others stand in";
 }
 
 TEST(Streaming, ABudgetBelowTheCoarsestLevelIsAUsageError) {

@@ -10,9 +10,10 @@
 // its level only when the level and every page its rays can reach are resident; until then the finest level below it
 // that is complete for it stands in, so streaming makes an instance coarser for a few frames, never holed. The coarsest
 // level of each package is loaded whole the first time the package is seen and never evicted. When an upload would pass
-// the budget, what no instance wants is evicted first (the least recently drawn first), then what is wanted or
-// drawn only by instances farther than the one the upload is for (after the frame's draws: that instance is
-// drawn coarser next frame).
+// the budget, what no instance wants is evicted first (the least recently drawn first), then what the frame
+// needs less than the upload (Priority: what is in view, then what is fetched ahead for the level standing in,
+// then for the wanted level; nearer instances first; an instance's own level before the level standing in for
+// it); something drawn this frame may go after the frame's draws, and its instance is drawn coarser next frame.
 //
 // Pages are the streamed unit of the SSBVB mode only: the points of a level are one unit (the billboards
 // fetch them by the id the lookup table gives, so they are not split), and the points mode streams levels.
@@ -92,11 +93,25 @@ class LevelStreamer {
   using Unit = std::tuple<VoxelObject*, std::uint32_t, std::uint32_t>;
   static constexpr std::uint32_t kWholeLevel = 0xFFFFFFFFu;
 
+  // How much a frame needs a level or a page, the lower the more. First the tier: in an instance's view; ahead of
+  // the view for the level standing in (it covers what comes into view while the wanted level's pages stream,
+  // at a quarter of their bytes); ahead of the view for the instance's own level. Then the distance of the
+  // instance wanting it, then whether only to stand in for that instance's own level. A request evicts only
+  // what the frame needs less (strictly), so equals never evict each other.
+  struct Priority {
+    int tier = 0;
+    double distance = 0;
+    bool stand_in = false;
+    auto operator<=>(const Priority&) const = default;
+    static Priority of(bool in_view, double distance, bool stand_in) {
+      return {in_view ? 0 : stand_in ? 1 : 2, distance, stand_in};
+    }
+  };
   struct Use {                     // what eviction ranks by
     std::uint64_t last_drawn = 0;  // frame number
     std::uint64_t wanted_in = 0;   // the last frame an instance wanted it
-    double wanted_distance = 0;    // the nearest such instance's distance in that frame
-    void want(std::uint64_t frame, double distance);
+    Priority wanted;               // the most any instance needed it in that frame
+    void want(std::uint64_t frame, const Priority& priority);
   };
   struct Page : Use {
     bool resident = false;          // as planned for the end of this frame
@@ -118,8 +133,7 @@ class LevelStreamer {
     std::vector<std::uint32_t> cells;  // a page
   };
   struct Request {
-    double distance = 0;         // of the nearest instance asking for it, this frame
-    bool ahead = false;          // a page that instance asks for ahead of need, not in its view
+    Priority priority;           // the most any instance needs it, this frame
     double depth = 0;            // a page's distance from the eye along the view, for that instance
     std::uint64_t asked_in = 0;  // the last frame it was asked for
     bool decoding = false;
@@ -134,22 +148,24 @@ class LevelStreamer {
   bool resident(const LevelKey& key) const { return levels_.count(key) != 0; }
   void load_now(const LevelKey& key);  // decode and upload a whole level, pinned, on this thread
   void upload_level(const LevelKey& key, Decoded& decoded, bool pinned);
-  void request(const Unit& unit, double distance, bool ahead, double depth);
+  void request(const Unit& unit, const Priority& priority, double depth);
   struct ReachedPage {
     std::uint32_t entry;
     PageView view;
   };
-  // Wants (or requests) a level and the pages of it near an instance's view; returns those pages.
-  std::vector<ReachedPage> ask_for(VoxelObject& object, std::uint32_t level, double distance, const PageReach& reach);
+  // Wants (or requests) a level and the pages of it near an instance's view, as its own level or the one
+  // standing in (`own`); returns those pages.
+  std::vector<ReachedPage> ask_for(VoxelObject& object, std::uint32_t level, double distance, const PageReach& reach,
+                                   bool own);
   // The page directory of a level (read on first use) and its pages near the view (all of them, in view at
   // `distance`, without `reach`).
   const DecodedLookup& directory(const LevelKey& key);
   std::vector<ReachedPage> reached_pages(const LevelKey& key, double distance, const PageReach& reach);
-  // Plans evictions until `bytes` more fit: never a pinned level or a page uploaded this frame, nor, with
-  // `keep_drawn` (before the frame's draws), what the frame draws; first what no instance wants this frame
-  // (least recently drawn first), then what is wanted (or drawn) only farther than `distance`. A level goes
-  // only once none of its pages is resident.
-  bool make_room(std::uint64_t bytes, double distance, bool keep_drawn);
+  // Plans evictions until `bytes` more fit for something needed as much as `need`: never a pinned level or a
+  // page uploaded this frame, nor, with `keep_drawn` (before the frame's draws), what the frame draws; first
+  // what no instance wants this frame (least recently drawn first), then what the frame needs less than `need`
+  // (the least first). A level goes only once none of its pages is resident.
+  bool make_room(std::uint64_t bytes, const Priority& need, bool keep_drawn);
   void evict_level(std::map<LevelKey, Level>::iterator level);
   // Bytes a streamed level plans to hold with `pages` of its pages resident.
   std::uint64_t planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages);

@@ -44,6 +44,15 @@ std::size_t holes(const FrameImages& frame, const FrameImages& reference) {
   return n;
 }
 
+// The converged frame is the unlimited one: the same ids, colours within a step of rounding.
+void expect_same_frame(const FrameImages& frame, const FrameImages& reference) {
+  EXPECT_EQ(frame.object_id, reference.object_id);
+  int worst = 0;
+  for (std::size_t i = 0; i < frame.colour.size(); ++i)
+    worst = std::max(worst, std::abs(int(frame.colour[i]) - int(reference.colour[i])));
+  EXPECT_LE(worst, 1) << "the converged frame is the unlimited one";
+}
+
 // GPU bytes of the points and lookup table of every stored level of the package (what no streaming keeps).
 std::uint64_t all_levels_bytes(const std::filesystem::path& package) {
   VoxelObject object(package);
@@ -97,11 +106,7 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
     if (stats.stream.instances_standing_in > 0) ++standing_in_frames;
     if (stats.stream.instances_standing_in == 0 && stats.stream.pending == 0) {
       complete_at = frame;
-      EXPECT_EQ(images.object_id, reference.object_id);
-      int worst = 0;
-      for (std::size_t i = 0; i < images.colour.size(); ++i)
-        worst = std::max(worst, std::abs(int(images.colour[i]) - int(reference.colour[i])));
-      EXPECT_LE(worst, 1) << "the converged frame is the unlimited one";
+      expect_same_frame(images, reference);
       EXPECT_EQ(stats.objects_per_level, reference_stats.objects_per_level);
     }
   }
@@ -214,11 +219,7 @@ TEST(Streaming, OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne) {
     ASSERT_EQ(holes(images, reference), 0u) << "frame " << frame;
     if (stats.stream.instances_standing_in == 0 && stats.stream.pending == 0) {
       complete_at = frame;
-      EXPECT_EQ(images.object_id, reference.object_id);
-      int worst = 0;
-      for (std::size_t i = 0; i < images.colour.size(); ++i)
-        worst = std::max(worst, std::abs(int(images.colour[i]) - int(reference.colour[i])));
-      EXPECT_LE(worst, 1) << "the converged frame is the unlimited one";
+      expect_same_frame(images, reference);
     }
   }
   ASSERT_GE(complete_at, 2) << "a few dozen pages a frame: several frames to converge";

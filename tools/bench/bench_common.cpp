@@ -7,6 +7,8 @@
 #include <fstream>
 #include <thread>
 
+#include "vxp/runtime/level_streamer.h"
+
 namespace vxp {
 
 namespace {
@@ -46,6 +48,21 @@ nlohmann::json machine_json() {
           {"gl_vendor", gl_string(GL_VENDOR)},
           {"gl_renderer", gl_string(GL_RENDERER)},
           {"gl_version", gl_string(GL_VERSION)}};
+}
+
+nlohmann::json streaming_json(const StreamingStats& s) {
+  return {{"budget_bytes", s.budget_bytes},
+          {"resident_bytes", s.resident_bytes},
+          {"requested", s.requested},
+          {"uploaded", s.uploaded},
+          {"evicted", s.evicted},
+          {"pages_requested", s.pages_requested},
+          {"pages_uploaded", s.pages_uploaded},
+          {"pages_evicted", s.pages_evicted},
+          {"pages_resident", s.pages_resident},
+          {"bytes_uploaded", s.bytes_uploaded},
+          {"pending", s.pending},
+          {"instances_standing_in", s.instances_standing_in}};
 }
 
 }  // namespace vxp

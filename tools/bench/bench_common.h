@@ -1,4 +1,5 @@
-// What every vxp bench report shares: medians and spreads, the date, and the machine it ran on.
+// What every vxp bench report shares: medians and spreads, the date, the machine it ran on, and the streaming
+// counters of a frame (which `vxp render --stats --json` reports the same way).
 #pragma once
 
 #include <string>
@@ -13,5 +14,9 @@ nlohmann::json spread(std::vector<double> values);
 std::string today();  // YYYY-MM-DD, UTC
 // CPU model, hardware threads and the GL vendor, renderer and version (needs a current context).
 nlohmann::json machine_json();
+
+struct StreamingStats;
+// Every counter of `stats` under its field's name.
+nlohmann::json streaming_json(const StreamingStats& stats);
 
 }  // namespace vxp

@@ -151,19 +151,10 @@ nlohmann::json run_scene_bench(const SceneBenchOptions& o, Progress* progress) {
       const StreamingStats& s = stats.stream;
       peak = std::max(peak, s.resident_bytes);
       if (complete_at < 0 && s.instances_standing_in == 0 && s.pending == 0) complete_at = f;
-      per_frame.push_back({{"frame", f},
-                           {"cpu_ms", stats.cpu_ms},
-                           {"resident_bytes", s.resident_bytes},
-                           {"requested", s.requested},
-                           {"uploaded", s.uploaded},
-                           {"evicted", s.evicted},
-                           {"pages_requested", s.pages_requested},
-                           {"pages_uploaded", s.pages_uploaded},
-                           {"pages_evicted", s.pages_evicted},
-                           {"pages_resident", s.pages_resident},
-                           {"bytes_uploaded", s.bytes_uploaded},
-                           {"pending", s.pending},
-                           {"instances_standing_in", s.instances_standing_in}});
+      nlohmann::json frame = streaming_json(s);
+      frame["frame"] = f;
+      frame["cpu_ms"] = stats.cpu_ms;
+      per_frame.push_back(frame);
     }
     result["streaming"] = {
         {"budget_bytes", o.gpu_budget_bytes},

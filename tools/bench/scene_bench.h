@@ -26,7 +26,7 @@ struct SceneBenchOptions {
   LookupBackend lookup = LookupBackend::automatic;
   std::uint64_t gpu_budget_bytes = 0;  // > 0: also stream along the camera path under this budget
   std::uint64_t upload_bytes_per_frame = 64ull << 20;
-  int path_frames = 0;  // frames of the streaming run (0: the scene's camera path, or 60)
+  int path_frames = 0;          // frames of the streaming run (0: the scene's camera path, or 60)
   bool batch_instances = true;  // RenderSettings::batch_instances (false: the passes per instance)
 };
 

@@ -12,6 +12,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "command.h"
+#include "tools/bench/bench_common.h"
 #include "tools/common/heap_settings.h"
 #include "tools/render/frame_comparison.h"
 #include "tools/render/frame_output.h"
@@ -141,21 +142,6 @@ RenderSettings settings_from(const RenderOptions& o) {
   s.gpu_budget_bytes = static_cast<std::uint64_t>(o.gpu_budget_mb * 1048576.0);
   s.upload_bytes_per_frame = static_cast<std::uint64_t>(o.upload_budget_mb * 1048576.0);
   return s;
-}
-
-nlohmann::json streaming_json(const StreamingStats& s) {
-  return {{"budget_bytes", s.budget_bytes},
-          {"resident_bytes", s.resident_bytes},
-          {"requested", s.requested},
-          {"uploaded", s.uploaded},
-          {"evicted", s.evicted},
-          {"pages_requested", s.pages_requested},
-          {"pages_uploaded", s.pages_uploaded},
-          {"pages_evicted", s.pages_evicted},
-          {"pages_resident", s.pages_resident},
-          {"bytes_uploaded", s.bytes_uploaded},
-          {"pending", s.pending},
-          {"instances_standing_in", s.instances_standing_in}};
 }
 
 nlohmann::json stats_json(const FrameStats& stats) {

@@ -201,10 +201,10 @@ GpuLookupTable::GpuLookupTable(const DecodedLookup& decoded, LookupBackend backe
   }
 }
 
-void GpuLookupTable::repack(std::uint32_t pages) {
+bool GpuLookupTable::repack(std::uint32_t pages) {
   std::uint32_t bricks[3];
   pool_shape(pages, page_, static_cast<GLint>(max_3d_), bricks);
-  if (slots_ > 0 && std::equal(bricks, bricks + 3, pool_bricks_)) return;  // the same box of slots
+  if (slots_ > 0 && std::equal(bricks, bricks + 3, pool_bricks_)) return false;  // the same box of slots
   const std::uint32_t slots = bricks[0] * bricks[1] * bricks[2];
   GLuint pool = 0;
   if (backend_ == LookupBackend::paged) {
@@ -228,7 +228,8 @@ void GpuLookupTable::repack(std::uint32_t pages) {
       bricks[0] == pool_bricks_[0] && (bricks[1] == pool_bricks_[1] || (bricks[2] == 1 && pool_bricks_[2] == 1));
   const bool slots_fit =
       std::all_of(slot_of_entry_.begin(), slot_of_entry_.end(), [&](std::uint32_t slot) { return slot <= slots; });
-  if (slots_ > 0 && same_rows && slots_fit) {
+  const bool keep_slots = slots_ > 0 && same_rows && slots_fit;
+  if (keep_slots) {
     glCopyNamedBufferSubData(occupancy_, occupancy, 0, 0, GLsizeiptr(std::min(slots, slots_)) * words_per_page_ * 4);
     if (backend_ == LookupBackend::paged)
       glCopyImageSubData(cells_, GL_TEXTURE_3D, 0, 0, 0, 0, pool, GL_TEXTURE_3D, 0, 0, 0, 0, bricks[0] * page_[0],
@@ -266,6 +267,7 @@ void GpuLookupTable::repack(std::uint32_t pages) {
   }
   for (int a = 0; a < 3; ++a) pool_bricks_[a] = bricks[a];
   slots_ = slots;
+  return !keep_slots;
 }
 
 void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::span<const std::uint32_t> upload,
@@ -293,6 +295,8 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
   };
   const GLint dx = GLint(driver_page_[0]), dy = GLint(driver_page_[1]), dz = GLint(driver_page_[2]);
 
+  // glTexPageCommitmentARB works on the texture bound to the active unit's target.
+  if (sparse_committed_) glBindTexture(GL_TEXTURE_3D, cells_);
   std::uint64_t resident = pages_resident_;
   for (std::uint32_t e : evict) {
     if (slot_of_entry_[e] == 0) continue;
@@ -312,16 +316,15 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
       chosen[upload[i]] = true;
       fresh.push_back(i);
     }
-  repack(static_cast<std::uint32_t>(resident + fresh.size()));
+  const bool moved = repack(static_cast<std::uint32_t>(resident + fresh.size()));
   std::vector<bool> taken(slots_, false);
   for (std::uint32_t slot : slot_of_entry_)
     if (slot != 0) taken[slot - 1] = true;
   std::uint32_t free_slot = 0;
 
-  // New pages go after the kept ones, with their block and cell bits computed from the cells (the package's
+  // New pages take free slots, with their block and cell bits computed from the cells (the package's
   // coarse_occupancy holds the same block bits; deriving them costs one pass over a page decoded anyway,
   // and the cell bits are not stored).
-  if (sparse_committed_) glBindTexture(GL_TEXTURE_3D, cells_);
   const std::uint32_t bx = page_[0] >> block_shift_[0], by = page_[1] >> block_shift_[1];
   const std::uint32_t empty = kEmptyCell;
   std::vector<std::uint32_t> words(words_per_page_);
@@ -370,13 +373,24 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
   pages_resident_ = resident;
   driver_pages_committed_ = driver_page_refs_.size();
 
-  std::vector<std::uint32_t> table(std::size_t(pages_per_axis_[0]) * pages_per_axis_[1] * pages_per_axis_[2], 0);
-  for (std::size_t e = 0; e < pages_.size(); ++e) {
-    const auto& p = pages_[e];
-    table[(std::size_t(p[2]) * pages_per_axis_[1] + p[1]) * pages_per_axis_[0] + p[0]] = slot_of_entry_[e];
+  // The page table: whole after a repack moved slots, else only the texels of the pages evicted or uploaded
+  // (at level 11 with 16^3 pages the whole table is 8 MiB).
+  if (moved) {
+    std::vector<std::uint32_t> table(std::size_t(pages_per_axis_[0]) * pages_per_axis_[1] * pages_per_axis_[2], 0);
+    for (std::uint32_t e = 0; e < pages_.size(); ++e) {
+      const auto& p = pages_[e];
+      table[(std::size_t(p[2]) * pages_per_axis_[1] + p[1]) * pages_per_axis_[0] + p[0]] = slot_of_entry_[e];
+    }
+    glTextureSubImage3D(page_table_, 0, 0, 0, 0, pages_per_axis_[0], pages_per_axis_[1], pages_per_axis_[2],
+                        GL_RED_INTEGER, GL_UNSIGNED_INT, table.data());
+  } else {
+    for (std::span<const std::uint32_t> list : {evict, upload})
+      for (std::uint32_t e : list) {
+        const auto& p = pages_[e];
+        glTextureSubImage3D(page_table_, 0, p[0], p[1], p[2], 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                            &slot_of_entry_[e]);
+      }
   }
-  glTextureSubImage3D(page_table_, 0, 0, 0, 0, pages_per_axis_[0], pages_per_axis_[1], pages_per_axis_[2],
-                      GL_RED_INTEGER, GL_UNSIGNED_INT, table.data());
   check_gl("glTextureSubImage3D(lookup page table)");
   gpu_bytes_ = allocated_bytes();
 }

@@ -133,6 +133,50 @@ TEST(GpuLookupTable, StreamedPagesComeAndGoAndTheResidentOnesStayExact) {
   EXPECT_EQ(GpuLookupTable(decoded, LookupBackend::paged).gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded));
 }
 
+// The three ways a batch can leave the pool of a level with hundreds of pages: the same box (no copy), more
+// rows of the same width (one block copy, slots kept) and a box of another shape (each page moved).
+TEST(GpuLookupTable, StreamedPagesStayExactWhetherThePoolKeepsGrowsOrReshapesItsBox) {
+  const auto package = test::converted_package("torus", test::torus(1.0, 0.3, 96, 32), 8);
+  GlContext context;
+  const PackageReader reader(package);
+  const DecodedLookup decoded = decode_lookup(reader, 8);
+  const std::uint32_t count = static_cast<std::uint32_t>(decoded.entries.size());
+  ASSERT_GT(count, 340u) << "enough pages for rows of 128 bricks";
+  const std::size_t cells_per_page =
+      std::size_t(decoded.header.page_size[0]) * decoded.header.page_size[1] * decoded.header.page_size[2];
+  const auto table = GpuLookupTable::without_pages(decoded, LookupBackend::paged);
+  std::mt19937 random(8);
+  std::vector<std::uint32_t> order(count);
+  for (std::uint32_t e = 0; e < count; ++e) order[e] = e;
+  std::shuffle(order.begin(), order.end(), random);
+  auto batch = [&](std::size_t from, std::size_t to) {
+    std::vector<std::uint32_t> entries(order.begin() + from, order.begin() + to), cells;
+    for (std::uint32_t e : entries)
+      cells.insert(cells.end(), decoded.cells.begin() + e * cells_per_page,
+                   decoded.cells.begin() + (e + 1) * cells_per_page);
+    return std::make_pair(entries, cells);
+  };
+  std::size_t resident = 0;
+  // 200 pages (a box of 128 x 2), 20 more (the same box), 100 more (128 x 3: rows added), then 10 out (the
+  // same box) and all but 20 out (a box 20 wide).
+  for (const auto& [from, to] : {std::pair<std::size_t, std::size_t>{0, 200}, {200, 220}, {220, 320}}) {
+    const auto [entries, cells] = batch(from, to);
+    table->update_pages({}, entries, cells);
+    resident += entries.size();
+    ASSERT_EQ(table->pages_resident(), resident);
+    EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
+    expect_pages(*table, decoded, random);
+  }
+  for (std::size_t keep : {std::size_t(310), std::size_t(20)}) {
+    const auto [entries, cells] = batch(keep, resident);
+    table->update_pages(entries, {}, {});
+    resident = keep;
+    ASSERT_EQ(table->pages_resident(), resident);
+    EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
+    expect_pages(*table, decoded, random);
+  }
+}
+
 TEST(GpuLookupTable, SparseWithoutTheExtensionIsAnEnvironmentError) {
   const auto package = test::converted_package("torus", test::torus(1.0, 0.3, 96, 32), 8);
   GlContext context;

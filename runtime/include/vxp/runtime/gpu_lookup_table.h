@@ -98,8 +98,9 @@ class GpuLookupTable {
  private:
   GpuLookupTable(const DecodedLookup& directory, LookupBackend backend, bool upload_all);
   // Gives the brick pool (paged) and the occupancy buffer the box of slots `pages` pages take, unless they have
-  // it already; the resident pages then move to the first slots, in their old order.
-  void repack(std::uint32_t pages);
+  // it already. The resident pages keep their slots where the old box's slots lie in the new one as they did,
+  // else they move to the first slots, in their old order: returns whether they moved.
+  bool repack(std::uint32_t pages);
   std::uint64_t allocated_bytes() const;
 
   LookupBackend backend_;

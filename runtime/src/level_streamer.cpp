@@ -295,8 +295,8 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
            std::make_tuple(pb.tier, pb.distance, std::get<1>(b->first), b->second.depth);
   });
 
-  // Start jobs for the nearest requests not yet under way: a level alone (its points take longest), or pages of
-  // one package. Then collect the finished jobs (rethrowing their errors); with `wait_for_decodes` every job
+  // Start jobs for the most needed requests not yet under way: a level alone (its points take longest), or pages
+  // of one package. Then collect the finished jobs (rethrowing their errors); with `wait_for_decodes` every job
   // started is finished here.
   for (auto it = order.begin(); it != order.end() && jobs_.size() < kMaxDecoding; ++it) {
     if ((*it)->second.decoding || (*it)->second.ready) continue;
@@ -331,9 +331,9 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
     job = jobs_.erase(job);
   }
 
-  // Plan the uploads of what has been decoded, nearest first, within the per-frame byte budget (a unit larger
-  // than it goes alone) and the memory budget; what does not fit now waits, decoded, for room. A page waits
-  // for its level. Levels are uploaded at once, pages in one batch per level at the end.
+  // Plan the uploads of what has been decoded, in the order of need, within the per-frame budget of bytes sent
+  // (a unit larger than it goes alone) and the memory budget; what does not fit now waits, decoded, for room. A
+  // page waits for its level. Levels are uploaded at once, pages in one batch per level at the end.
   std::vector<Unit> done;
   std::vector<std::pair<LevelKey, std::uint32_t>> fresh_pages;
   for (auto it : order) {
@@ -360,13 +360,15 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
       done.push_back(it->first);
       continue;
     }
-    // What one more page adds depends on how many the level holds (the pool is a box of bricks): computed
-    // again after each eviction, which may take pages of this level or, when none is resident, the level.
-    std::uint64_t bytes = planned_bytes(key, level->second, level->second.pages_resident + 1) - level->second.bytes;
-    if (frame_stats_.bytes_uploaded > 0 && frame_stats_.bytes_uploaded + bytes > upload_per_frame_) break;
+    // A page sends its cells (its occupancy bits are 1/32 of that more). What it adds to the memory held
+    // depends on how many pages the level holds (the pool is a box of bricks): computed again after each
+    // eviction, which may take pages of this level or, when none is resident, the level.
+    const std::uint64_t sent = r.ready->cells.size() * sizeof(std::uint32_t);
+    if (frame_stats_.bytes_uploaded > 0 && frame_stats_.bytes_uploaded + sent > upload_per_frame_) break;
     bool fits = false;
     while (level != levels_.end()) {
-      bytes = planned_bytes(key, level->second, level->second.pages_resident + 1) - level->second.bytes;
+      const std::uint64_t bytes =
+          planned_bytes(key, level->second, level->second.pages_resident + 1) - level->second.bytes;
       if (resident_bytes_ + bytes <= budget_) {
         fits = true;
         break;
@@ -383,7 +385,7 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
     target.upload.push_back(e);
     target.upload_cells.insert(target.upload_cells.end(), r.ready->cells.begin(), r.ready->cells.end());
     set_planned_bytes(key, target);
-    frame_stats_.bytes_uploaded += bytes;
+    frame_stats_.bytes_uploaded += sent;
     ++frame_stats_.pages_uploaded;
     fresh_pages.emplace_back(key, e);
     done.push_back(it->first);
@@ -407,6 +409,7 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
   frame_stats_.resident_bytes = resident_bytes_;
   for (const auto& [key, level] : levels_) frame_stats_.pages_resident += level.pages_resident;
   frame_stats_.pending = requests_.size();
+  for (const auto& [unit, r] : requests_) frame_stats_.pending_in_view += r.priority.tier == 0;
   stats = frame_stats_;
 }
 

@@ -267,7 +267,7 @@ TEST_F(RenderCli, GpuBudgetReportsStreamingCountersThatAddUp) {
     ASSERT_TRUE(s.is_object()) << run.out;
     for (const char* key :
          {"budget_bytes", "resident_bytes", "requested", "uploaded", "evicted", "pages_requested", "pages_uploaded",
-          "pages_evicted", "pages_resident", "bytes_uploaded", "pending", "instances_standing_in"})
+          "pages_evicted", "pages_resident", "bytes_uploaded", "pending", "pending_in_view", "instances_standing_in"})
       ASSERT_TRUE(s.contains(key) && s[key].is_number_integer()) << key << ": " << s.dump();
     EXPECT_EQ(s["budget_bytes"].get<std::uint64_t>(), 64u << 20);
     EXPECT_LE(s["resident_bytes"].get<std::uint64_t>(), 64u << 20);

@@ -62,6 +62,7 @@ nlohmann::json streaming_json(const StreamingStats& s) {
           {"pages_resident", s.pages_resident},
           {"bytes_uploaded", s.bytes_uploaded},
           {"pending", s.pending},
+          {"pending_in_view", s.pending_in_view},
           {"instances_standing_in", s.instances_standing_in}};
 }
 

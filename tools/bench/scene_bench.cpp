@@ -150,7 +150,7 @@ nlohmann::json run_scene_bench(const SceneBenchOptions& o, Progress* progress) {
       const FrameStats stats = renderer.render(streamed.at_frame(f), c);
       const StreamingStats& s = stats.stream;
       peak = std::max(peak, s.resident_bytes);
-      if (complete_at < 0 && s.instances_standing_in == 0 && s.pending == 0) complete_at = f;
+      if (complete_at < 0 && s.instances_standing_in == 0 && s.pending_in_view == 0) complete_at = f;
       nlohmann::json frame = streaming_json(s);
       frame["frame"] = f;
       frame["cpu_ms"] = stats.cpu_ms;

@@ -184,15 +184,15 @@ void print_stats(const FrameStats& stats) {
   if (stats.streaming) {
     const StreamingStats& s = stats.stream;
     std::fprintf(stderr,
-                 "  streaming: %.1f of %.1f MiB resident (%.2f MiB uploaded); levels requested %llu, uploaded %llu, "
+                 "  streaming: %.1f of %.1f MiB resident (%.2f MiB sent); levels requested %llu, uploaded %llu, "
                  "evicted %llu; lookup pages requested %llu, uploaded %llu, evicted %llu, resident %llu; pending "
-                 "%llu; %d instances drawn coarser while their level streams in\n",
+                 "%llu (%llu in view); %d instances drawn coarser while their level streams in\n",
                  s.resident_bytes / 1048576.0, s.budget_bytes / 1048576.0, s.bytes_uploaded / 1048576.0,
                  static_cast<unsigned long long>(s.requested), static_cast<unsigned long long>(s.uploaded),
                  static_cast<unsigned long long>(s.evicted), static_cast<unsigned long long>(s.pages_requested),
                  static_cast<unsigned long long>(s.pages_uploaded), static_cast<unsigned long long>(s.pages_evicted),
                  static_cast<unsigned long long>(s.pages_resident), static_cast<unsigned long long>(s.pending),
-                 s.instances_standing_in);
+                 static_cast<unsigned long long>(s.pending_in_view), s.instances_standing_in);
   }
   std::fprintf(stderr, "  gpu bytes:");
   for (const auto& [name, bytes] : stats.gpu_bytes)
@@ -296,7 +296,9 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
   };
 
   Renderer renderer(settings);
-  int complete_at = -1;  // streaming: the first frame drawn wholly at the wanted levels with nothing pending
+  // Streaming: the first frame drawn wholly at the wanted levels with nothing in view pending (pages ahead of
+  // the view may be).
+  int complete_at = -1;
   nlohmann::json report{{is_scene ? "scene" : "package", o.package},
                         {"mode", to_string(settings.mode)},
                         {"frames", nlohmann::json::array()}};
@@ -314,7 +316,8 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
     renderer.settings().mode = settings.mode;
     FrameStats stats = renderer.render(scene, camera);
     if (o.repeat > 1) stats = median_of_repeats(renderer, scene, camera, o.repeat - 1);
-    if (stats.streaming && complete_at < 0 && stats.stream.instances_standing_in == 0 && stats.stream.pending == 0)
+    if (stats.streaming && complete_at < 0 && stats.stream.instances_standing_in == 0 &&
+        stats.stream.pending_in_view == 0)
       complete_at = f;
     const FrameImages frame = renderer.read_back();
     const std::filesystem::path image = frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);

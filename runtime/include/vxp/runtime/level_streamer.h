@@ -47,10 +47,11 @@ struct StreamingStats {
   std::uint64_t pages_requested = 0;  // lookup pages, as the levels above
   std::uint64_t pages_uploaded = 0;
   std::uint64_t pages_evicted = 0;
-  std::uint64_t pages_resident = 0;  // lookup pages of streamed levels on the GPU after this frame
-  std::uint64_t bytes_uploaded = 0;
-  std::uint64_t pending = 0;      // levels and pages being decoded or waiting for an upload
-  int instances_standing_in = 0;  // drawn coarser than they wanted, their level or a page of it not resident yet
+  std::uint64_t pages_resident = 0;   // lookup pages of streamed levels on the GPU after this frame
+  std::uint64_t bytes_uploaded = 0;   // sent to the GPU this frame
+  std::uint64_t pending = 0;          // levels and pages being decoded or waiting for an upload
+  std::uint64_t pending_in_view = 0;  // of which in an instance's view (not only fetched ahead of it)
+  int instances_standing_in = 0;      // drawn coarser than they wanted, their level or a page of it not resident yet
 };
 
 class LevelStreamer {

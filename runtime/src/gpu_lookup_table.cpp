@@ -180,14 +180,14 @@ GpuLookupTable::GpuLookupTable(const DecodedLookup& decoded, LookupBackend backe
     use_nearest(cells_);
     // A level smaller than one driver page cannot be sparse (sizes must be page multiples): it is a small
     // dense texture, wholly committed, read by the same shader.
-    sparse_committed_ = grid_cells_ % px == 0 && grid_cells_ % py == 0 && grid_cells_ % pz == 0;
-    if (sparse_committed_) {
+    commits_pages_ = grid_cells_ % px == 0 && grid_cells_ % py == 0 && grid_cells_ % pz == 0;
+    if (commits_pages_) {
       glTextureParameteri(cells_, GL_TEXTURE_SPARSE_ARB, GL_TRUE);
       glTextureParameteri(cells_, GL_VIRTUAL_PAGE_SIZE_INDEX_ARB, 0);
     }
     glTextureStorage3D(cells_, 1, GL_R32UI, grid_cells_, grid_cells_, grid_cells_);
     check_gl("glTextureStorage3D(sparse lookup table)");
-    if (!sparse_committed_) {
+    if (!commits_pages_) {
       const std::uint32_t empty = kEmptyCell;
       glClearTexImage(cells_, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &empty);
     }
@@ -296,13 +296,13 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
   const GLint dx = GLint(driver_page_[0]), dy = GLint(driver_page_[1]), dz = GLint(driver_page_[2]);
 
   // glTexPageCommitmentARB works on the texture bound to the active unit's target.
-  if (sparse_committed_) glBindTexture(GL_TEXTURE_3D, cells_);
+  if (commits_pages_) glBindTexture(GL_TEXTURE_3D, cells_);
   std::uint64_t resident = pages_resident_;
   for (std::uint32_t e : evict) {
     if (slot_of_entry_[e] == 0) continue;
     slot_of_entry_[e] = 0;
     --resident;
-    if (sparse_committed_)
+    if (commits_pages_)
       driver_pages(e, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
         if (--driver_page_refs_[{x, y, z}] > 0) return;
         driver_page_refs_.erase({x, y, z});
@@ -356,7 +356,7 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
       for (int a = 0; a < 3; ++a) at[a] = pages_[e][a] * page_[a];
       // Commit the driver pages this page touches that no resident page holds yet, cleared to EMPTY:
       // committed texels outside the package page must not read as point 0.
-      if (sparse_committed_)
+      if (commits_pages_)
         driver_pages(e, [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
           if (driver_page_refs_[{x, y, z}]++ > 0) return;
           glTexPageCommitmentARB(GL_TEXTURE_3D, 0, GLint(x) * dx, GLint(y) * dy, GLint(z) * dz, dx, dy, dz, GL_TRUE);
@@ -368,7 +368,7 @@ void GpuLookupTable::update_pages(std::span<const std::uint32_t> evict, std::spa
                         page);
     slot_of_entry_[e] = slot + 1;
   }
-  if (sparse_committed_) glBindTexture(GL_TEXTURE_3D, 0);
+  if (commits_pages_) glBindTexture(GL_TEXTURE_3D, 0);
   check_gl("lookup page upload");
   pages_resident_ = resident;
   driver_pages_committed_ = driver_page_refs_.size();
@@ -401,7 +401,7 @@ std::uint64_t GpuLookupTable::allocated_bytes() const {
                         std::uint64_t(slots_) * words_per_page_ * 4;
   if (backend_ == LookupBackend::paged)
     bytes += std::uint64_t(pool_bricks_[0]) * pool_bricks_[1] * pool_bricks_[2] * cells_per_page * 4;
-  else if (sparse_committed_)
+  else if (commits_pages_)
     bytes += driver_pages_committed_ * std::uint64_t(driver_page_[0]) * driver_page_[1] * driver_page_[2] * 4;
   else
     bytes += std::uint64_t(grid_cells_) * grid_cells_ * grid_cells_ * 4;

@@ -116,7 +116,7 @@ class GpuLookupTable {
   std::uint32_t block_words_ = 0;
   std::uint32_t driver_page_[3] = {};
   std::uint32_t max_3d_ = 0;
-  bool sparse_committed_ = false;  // sparse back end with a truly sparse texture (not one smaller than a page)
+  bool commits_pages_ = false;  // sparse, and the level is a multiple of the driver page: pages are committed
   std::vector<std::array<std::uint32_t, 3>> pages_;  // page coordinate of each directory entry
   std::vector<std::uint32_t> slot_of_entry_;         // slot + 1 of each entry, 0 while not resident
   std::uint32_t slots_ = 0;                          // slots of the pool and the occupancy buffer

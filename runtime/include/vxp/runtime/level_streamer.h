@@ -5,15 +5,16 @@
 // and a page of a level's lookup table. Each frame the renderer asks for the level every instance wants and says
 // which of that level's pages the instance's rays can reach (those in its view frustum) and which lie near the
 // view (fetched ahead, after those in it); the same is asked of the level below, which stands in while pages of
-// the wanted one stream. Whatever of that is missing is requested, read from the mapped package and decompressed on a
-// worker thread, and uploaded by a later frame within a per-frame byte budget, nearest first. An instance is drawn at
-// its level only when the level and every page its rays can reach are resident; until then the finest level below it
-// that is complete for it stands in, so streaming makes an instance coarser for a few frames, never holed. The coarsest
-// level of each package is loaded whole the first time the package is seen and never evicted. When an upload would pass
-// the budget, what no instance wants is evicted first (the least recently drawn first), then what the frame
-// needs less than the upload (Priority: what is in view, then what is fetched ahead for the level standing in,
-// then for the wanted level; nearer instances first; an instance's own level before the level standing in for
-// it); something drawn this frame may go after the frame's draws, and its instance is drawn coarser next frame.
+// the wanted one stream. What is missing is requested, read from the mapped package and decompressed on a
+// worker thread, and uploaded by a later frame within a per-frame budget of bytes sent, the most needed first.
+// An instance is drawn at its level only when the level and every page of it in view are resident; until then
+// the finest level below that is complete for it stands in, so streaming makes an instance coarser for a few
+// frames, never holed. The coarsest level of each package is loaded whole the first time the package is seen
+// and never evicted. When an upload would pass the budget, what no instance wants is evicted first (the least
+// recently drawn first), then what the frame needs less than the upload (Priority: what is in view, then what
+// is fetched ahead for the level standing in, then for the wanted level; nearer instances first; an instance's
+// own level before the level standing in for it). Something drawn this frame may go after the frame's draws;
+// its instance is drawn coarser next frame.
 //
 // Pages are the streamed unit of the SSBVB mode only: the points of a level are one unit (the billboards
 // fetch them by the id the lookup table gives, so they are not split), and the points mode streams levels.

@@ -6,7 +6,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "render_support.h"
-#include "tests/voxelize/analytic_meshes.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_context.h"
 #include "vxp/runtime/gpu_lookup_table.h"
@@ -18,7 +17,7 @@ using namespace vxp;
 namespace {
 
 struct Fixture {
-  std::filesystem::path package = test::converted_package("icosphere-centred", test::icosphere({0, 0, 0}, 1.0, 5), 8);
+  std::filesystem::path package = test::sphere_package(8);
   Camera camera;
   Fixture() {
     camera.eye = {1.0, 1.2, 4.5};

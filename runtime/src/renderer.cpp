@@ -7,6 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <span>
+#include <string>
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/trigonometric.hpp>
@@ -15,6 +18,7 @@
 #include <tuple>
 
 #include "instance_batches.h"
+#include "vxp/formats/codec.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/gpu_point_cloud.h"
@@ -231,6 +235,33 @@ struct AppendedBits {
   std::uint64_t bytes() const { return words * 4; }
 };
 
+}  // namespace
+
+namespace {
+// VXP_FRAME_HASH_LOG=FILE appends one line per frame read back: the process's command line, the frame's number
+// in the process and a checksum of every image. Running the render suites with it before and after a change that
+// must not change any frame (a refactor) and comparing the files shows that every frame is bit-identical.
+void log_frame_hash(const FrameImages& images) {
+  static const char* path = std::getenv("VXP_FRAME_HASH_LOG");
+  static int frame = 0;
+  if (!path) return;
+  auto hash = [](const auto& v) {
+    return checksum(std::as_bytes(std::span(v.data(), v.size())));
+  };
+  std::string command;
+  if (FILE* f = std::fopen("/proc/self/cmdline", "rb")) {
+    for (int c; (c = std::fgetc(f)) != EOF;) command += c ? char(c) : ' ';
+    std::fclose(f);
+  }
+  if (FILE* log = std::fopen(path, "a")) {
+    std::fprintf(log, "%s #%d %dx%d %016llx %016llx %016llx %016llx %016llx %016llx\n", command.c_str(), frame++,
+                 images.width, images.height, (unsigned long long)hash(images.colour),
+                 (unsigned long long)hash(images.depth), (unsigned long long)hash(images.normal),
+                 (unsigned long long)hash(images.albedo), (unsigned long long)hash(images.coverage),
+                 (unsigned long long)hash(images.object_id));
+    std::fclose(log);
+  }
+}
 }  // namespace
 
 struct Renderer::Targets {
@@ -1176,6 +1207,7 @@ FrameImages Renderer::read_back() const {
       images.object_id[dst] = object[src];
     }
   }
+  log_frame_hash(images);
   return images;
 }
 

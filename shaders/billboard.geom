@@ -3,7 +3,7 @@
 // renderer passes -2 for SSBVB slots, whose voxels the filter found visible), and emits a screen-aligned quad
 // over the projected extent of the voxel's cube (the bounding rectangle of its 8 projected corners, half a
 // pixel wider), so billboards of neighbouring voxels leave no gap. The fragment shader trims it to the cube.
-// Batched (INSTANCE_BATCHES): the point's instance comes with it, and its matrices from the instance table.
+// The point's instance comes with it, and its matrices from the frame's instance table.
 #include "pixel_ray.glsl"
 
 layout(points) in;
@@ -15,27 +15,20 @@ flat out uint g_point;
 #include "point_fetch.glsl"
 
 uniform mat4 projection;
-#ifdef INSTANCE_BATCHES
 #include "instance_table.glsl"
 flat in uint v_instance[];
 flat out uint g_instance;
-#else
-uniform mat4 model_view;
-uniform mat3 normal_to_view;
-#endif
 uniform float backface_cos;  // drop voxels whose normal faces away further than this (cosine, e.g. -0.3)
 
-layout(std430, binding = 4) buffer BillboardStats { uint billboards_emitted; };
+layout(std430, binding = BINDING_BILLBOARD_STATS) buffer BillboardStats { uint billboards_emitted; };
 uniform bool count_billboards;
 
 void main() {
   uint id = v_point[0];
-  if (id == 0xFFFFFFFFu) return;
-#ifdef INSTANCE_BATCHES
+  if (id == EMPTY_POINT) return;
   uint instance = v_instance[0];
   mat4 model_view = frame_instances[instance].model_view;
   mat3 normal_to_view = frame_instances[instance].normal_to_view;
-#endif
   VoxelPoint p = fetch_point(id);
   vec3 centre = (model_view * vec4(p.centre, 1.0)).xyz;
   vec3 normal = normalize(normal_to_view * p.normal);
@@ -74,27 +67,19 @@ void main() {
   float z = clamp(z_near, 0.0, 1.0);
   if (count_billboards) atomicAdd(billboards_emitted, 1u);
   g_point = id;
-#ifdef INSTANCE_BATCHES
   g_instance = instance;
-#endif
   gl_Position = vec4(lo.x, lo.y, z, 1.0);
   EmitVertex();
   g_point = id;
-#ifdef INSTANCE_BATCHES
   g_instance = instance;
-#endif
   gl_Position = vec4(hi.x, lo.y, z, 1.0);
   EmitVertex();
   g_point = id;
-#ifdef INSTANCE_BATCHES
   g_instance = instance;
-#endif
   gl_Position = vec4(lo.x, hi.y, z, 1.0);
   EmitVertex();
   g_point = id;
-#ifdef INSTANCE_BATCHES
   g_instance = instance;
-#endif
   gl_Position = vec4(hi.x, hi.y, z, 1.0);
   EmitVertex();
   EndPrimitive();

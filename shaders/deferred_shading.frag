@@ -1,9 +1,10 @@
 #version 450
 // Deferred shading (paper 3.3, 5.3 step 6): up to four directional lights plus ambient, Lambert or Blinn-Phong, on
 // the G-buffer with the smoothed normals. Output is sRGB-encoded; alpha is 0 where nothing was drawn.
-layout(binding = 0) uniform sampler2D gbuffer_albedo;
-layout(binding = 1) uniform sampler2D gbuffer_position;
-layout(binding = 2) uniform sampler2D gbuffer_normal;  // the smoothed normals
+#include "gpu_contracts.glsl"
+layout(binding = UNIT_GBUFFER_FIRST) uniform sampler2D gbuffer_albedo;
+layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D gbuffer_position;
+layout(binding = UNIT_GBUFFER_FIRST + 2) uniform sampler2D gbuffer_normal;  // the smoothed normals
 const int MAX_LIGHTS = 4;  // renderer.h kMaxLights
 uniform int light_count;
 uniform vec3 light_direction[MAX_LIGHTS];  // view space, towards the light, unit

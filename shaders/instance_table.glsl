@@ -1,7 +1,7 @@
-// The frame's instance table for the batched SSBVB passes (runtime/src/renderer.cpp, "Batched passes"):
-// one entry per drawn voxel instance, in the order the renderer batches them. A pass that draws many
-// instances at once finds each one's transforms, id and tint here instead of in uniforms. Needs
-// pixel_ray.glsl included first (instance_pixel_ray).
+// The frame's instance table (runtime/src/instance_table.h): one entry per drawn voxel instance, in the frame
+// plan's order. Every voxel pass finds each instance's transforms, id and tint here, whether it draws one
+// instance or many at once. Needs pixel_ray.glsl included first (instance_pixel_ray).
+#include "gpu_contracts.glsl"
 struct FrameInstance {
   mat4 model_view;       // normalized object space -> camera-relative view space
   mat3 normal_to_view;   // inverse transpose of model_view's upper 3x3
@@ -12,11 +12,11 @@ struct FrameInstance {
   uvec4 ids;             // x: object id; y: first bit of its points in the appended-point bits (~0: none);
                          // z: 1 where the filter may start at the proxy's front face (trust_front_faces)
 };
-layout(std430, binding = 10) readonly buffer FrameInstances { FrameInstance frame_instances[]; };
+layout(std430, binding = BINDING_FRAME_INSTANCES) readonly buffer FrameInstances { FrameInstance frame_instances[]; };
 
-// The ray of a pixel in instance `i`'s normalized space. The batched programs run pixel_ray() with the
-// view's own object uniforms (identity rotation, eye at the origin), which gives the camera's ray in view
-// space; mapping it with the instance's inverse model-view gives the ray a per-instance pass computes.
+// The ray of a pixel in instance `i`'s normalized space. The voxel programs run pixel_ray() with the view's
+// own uniforms (identity rotation, eye at the origin), which gives the camera's ray in view space; mapping it
+// with the instance's inverse model-view gives the ray in the instance's normalized space.
 void instance_pixel_ray(uint i, vec2 pixel_centre, out vec3 origin, out vec3 direction) {
   vec3 view_origin, view_direction;
   pixel_ray(pixel_centre, view_origin, view_direction);

@@ -10,11 +10,12 @@
 // empty blocks inside a page, and a bit per cell, so it reads the id texture only for the cell it hits: on
 // llvmpipe a 3D texel fetch costs several times a buffer read, and the march tests many empty cells.
 
-const uint LOOKUP_EMPTY = 0xFFFFFFFFu;
+#include "gpu_contracts.glsl"
+const uint LOOKUP_EMPTY = EMPTY_POINT;
 
-layout(binding = 4) uniform usampler3D lookup_page_table;
-layout(binding = 5) uniform usampler3D lookup_cells;  // paged: the brick pool; sparse: the whole table
-layout(std430, binding = 5) readonly buffer LookupOccupancy { uint lookup_occupancy[]; };
+layout(binding = UNIT_LOOKUP_PAGE_TABLE) uniform usampler3D lookup_page_table;
+layout(binding = UNIT_LOOKUP_CELLS) uniform usampler3D lookup_cells;  // paged: the brick pool; sparse: the whole table
+layout(std430, binding = BINDING_LOOKUP_OCCUPANCY) readonly buffer LookupOccupancy { uint lookup_occupancy[]; };
 
 uniform int lookup_grid_cells;          // cells per axis at this level (2^level)
 uniform ivec3 lookup_page_shift;        // log2 of the page size per axis

@@ -9,7 +9,7 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
-layout(std430, binding = 2) buffer Ssbvb { uint slots[]; };  // point id per pixel, 0xFFFFFFFF = empty
+layout(std430, binding = BINDING_SSBVB_SLOTS) buffer Ssbvb { uint slots[]; };  // point id per pixel, EMPTY_POINT = empty
 
 void main() {
   // Pixels outside the object's screen rectangle are not traced (nor read: the resolve pass is scissored).
@@ -21,7 +21,7 @@ void main() {
   float t_hit;
   // t from the near plane to the far plane (t = 1), as the filter marches.
   bool hit = svo_first_hit(origin, direction, ray_t_near, 1.0, point_id, t_hit, steps);
-  slots[pixel.y * viewport_size.x + pixel.x] = hit ? point_id : 0xFFFFFFFFu;
+  slots[pixel.y * viewport_size.x + pixel.x] = hit ? point_id : EMPTY_POINT;
   // As in the SSBVB filter: the steps of the filled slots, so the two modes' counts compare.
   if (hit && count_steps) record_march(steps);
 }

@@ -1,7 +1,7 @@
 #version 450
-// Clears the proxy pre-pass targets over the screen rectangles of a layer of batched instances (one
-// instanced draw instead of a scissored clear per instance): two triangles over instance
-// (instance_base + gl_InstanceID)'s rectangle.
+// Clears the proxy pre-pass targets over the screen rectangles of a layer of instances (one instanced draw
+// instead of a scissored clear per instance): two triangles over instance (instance_base + gl_InstanceID)'s
+// rectangle.
 #include "pixel_ray.glsl"
 #include "instance_table.glsl"
 uniform int instance_base;

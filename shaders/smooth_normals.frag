@@ -6,8 +6,9 @@
 // projection (paper 3.3.2), in units of `distance_unit` (the object's bounding radius, so one setting
 // suits models of any scale). Runs only on voxel pixels (stencil, paper 5.3); taps read only voxel texels
 // at a similar depth, so a silhouette does not bend the normals of what lies behind it.
-layout(binding = 0) uniform sampler2D gbuffer_normal;
-layout(binding = 1) uniform sampler2D gbuffer_position;
+#include "gpu_contracts.glsl"
+layout(binding = UNIT_GBUFFER_FIRST) uniform sampler2D gbuffer_normal;
+layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D gbuffer_position;
 uniform mat4 inverse_projection;
 uniform ivec2 viewport_size;
 uniform float max_intensity;   // MaxI, pixels

@@ -24,7 +24,8 @@
 // lod_points cells are 16-bit (GpuSvo::kMaxLevel); the stack holds one node per level.
 #define SVO_MAX_LEVEL 16
 
-layout(std430, binding = 6) readonly buffer SvoNodes { uvec2 svo_nodes[]; };  // (child_mask, first_child)
+#include "gpu_contracts.glsl"
+layout(std430, binding = BINDING_SVO_NODES) readonly buffer SvoNodes { uvec2 svo_nodes[]; };  // (child_mask, first_child)
 uniform uint svo_level;
 
 // The ray in mirrored level-`svo_level` cell units: position p0 + t / inv.

@@ -4,23 +4,25 @@
 // The depth is where the ray crosses the voxel's surface element (the plane through the cell centre normal
 // to the voxel's normal), kept inside the cube: the surface passes through the cell near that plane, so the
 // depth is a fraction of a cell from the source surface, where the cube's front face is up to a diagonal
-// off. Needs pixel_ray.glsl and gbuffer_outputs.glsl included first.
+// off. Needs pixel_ray.glsl, gbuffer_outputs.glsl and instance_table.glsl included first.
 
 #include "point_fetch.glsl"
 
-uniform mat4 model_view;
 uniform mat4 projection;
-uniform mat3 normal_to_view;
-uniform vec3 instance_tint;  // linear, multiplies the point's colour
 
-// One placement of the voxels: its transforms, object id and tint (uniforms for a per-instance pass, the
-// instance table's entry for a batched one).
+// One placement of the voxels: its transforms, object id and tint.
 struct VoxelPlacement {
   mat4 model_view;
   mat3 normal_to_view;
   uint object_id;
-  vec3 tint;
+  vec3 tint;  // linear, multiplies the point's colour
 };
+
+// Instance `i` of the frame's instance table.
+VoxelPlacement placement_of(uint i) {
+  FrameInstance instance = frame_instances[i];
+  return VoxelPlacement(instance.model_view, instance.normal_to_view, instance.ids.x, instance.tint.rgb);
+}
 
 // Writes the G-buffer for point `p` of `placement` at this fragment, whose pixel ray in the placement's
 // normalized space is origin + t direction, or returns false if the ray misses its cube (or meets it only
@@ -46,12 +48,4 @@ bool write_voxel_surface(VoxelPoint p, vec3 origin, vec3 direction, VoxelPlaceme
   gbuffer_normal = vec4(normalize(placement.normal_to_view * p.normal), GBUFFER_VOXEL);
   gbuffer_object = placement.object_id;
   return true;
-}
-
-// write_voxel_surface for the pass's own placement (uniforms) and pixel ray (pixel_ray.glsl).
-bool write_voxel_fragment(VoxelPoint p) {
-  vec3 origin, direction;
-  pixel_ray(gl_FragCoord.xy, origin, direction);
-  VoxelPlacement own = VoxelPlacement(model_view, normal_to_view, object_id, instance_tint);
-  return write_voxel_surface(p, origin, direction, own);
 }

@@ -32,7 +32,8 @@ add_executable(vxp
   cli/command_package_stages.cpp
   cli/command_render.cpp
   cli/stage_options.cpp
-  cli/command_bench.cpp)
+  cli/command_bench.cpp
+  cli/view_options.cpp)
 target_link_libraries(vxp PRIVATE vxp_batch)
 target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_bench vxp_tool_common CLI11::CLI11 vxp_warnings)
 # vxp bench --plot runs scripts/plot-bench from the source tree.

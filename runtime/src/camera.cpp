@@ -28,29 +28,6 @@ Camera orbit_camera(const Sphere& around, double yaw_degrees, double pitch_degre
   return camera;
 }
 
-Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_degrees) {
-  const std::string prefix = "orbit:";
-  if (text.rfind(prefix, 0) != 0)
-    throw Error(ErrorKind::usage, "--camera '" + text + "': expected orbit:YAW,PITCH[,DIST]");
-  std::vector<double> values;
-  std::size_t at = prefix.size();
-  while (at <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', at), text.size());
-    const std::string field = text.substr(at, comma - at);
-    char* end = nullptr;
-    const double value = std::strtod(field.c_str(), &end);
-    if (field.empty() || *end != '\0' || !std::isfinite(value))
-      throw Error(ErrorKind::usage, "--camera '" + text + "': '" + field + "' is not a number");
-    values.push_back(value);
-    at = comma + 1;
-  }
-  if (values.size() < 2 || values.size() > 3)
-    throw Error(ErrorKind::usage, "--camera '" + text + "': expected orbit:YAW,PITCH[,DIST]");
-  if (values.size() == 3 && values[2] <= 0)
-    throw Error(ErrorKind::usage, "--camera '" + text + "': DIST must be positive (bounding radii)");
-  return orbit_camera(around, values[0], values[1], values.size() == 3 ? values[2] : 0, fov_y_degrees);
-}
-
 Sphere enclose(const Sphere& a, const Sphere& b) {
   const double d = glm::length(b.centre - a.centre);
   if (d + b.radius <= a.radius) return a;

@@ -7,6 +7,8 @@
 #include <set>
 #include <tuple>
 
+#include "gpu_contracts.h"
+#include "named_values.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/package_reader.h"
@@ -43,23 +45,14 @@ GLint gl_integer(GLenum name) {
 
 }  // namespace
 
-const char* to_string(LookupBackend backend) {
-  switch (backend) {
-    case LookupBackend::automatic:
-      return "auto";
-    case LookupBackend::sparse:
-      return "sparse";
-    case LookupBackend::paged:
-      return "paged";
-  }
-  return "?";
-}
+namespace {
+constexpr NameTable<LookupBackend, 3> kBackendNames{
+    {{LookupBackend::automatic, "auto"}, {LookupBackend::sparse, "sparse"}, {LookupBackend::paged, "paged"}}};
+}  // namespace
 
+const char* to_string(LookupBackend backend) { return name_of(kBackendNames, backend); }
 LookupBackend parse_lookup_backend(const std::string& text) {
-  if (text == "auto") return LookupBackend::automatic;
-  if (text == "sparse") return LookupBackend::sparse;
-  if (text == "paged") return LookupBackend::paged;
-  throw Error(ErrorKind::usage, "--lookup '" + text + "': expected auto, sparse or paged");
+  return parse_named(kBackendNames, text, "lookup back end");
 }
 
 namespace {
@@ -125,7 +118,7 @@ GpuLookupTable::GpuLookupTable(const DecodedLookup& decoded, LookupBackend backe
   if (backend_ == LookupBackend::automatic) backend_ = has_sparse ? LookupBackend::sparse : LookupBackend::paged;
   if (backend_ == LookupBackend::sparse && !has_sparse)
     throw Error(ErrorKind::environment,
-                "--lookup sparse: this OpenGL driver has no GL_ARB_sparse_texture (use --lookup paged or auto)");
+                "the sparse lookup back end: this OpenGL driver has no GL_ARB_sparse_texture (use the paged back end)");
 
   const auto& header = decoded.header;
   grid_cells_ = header.grid_cells;
@@ -168,14 +161,14 @@ GpuLookupTable::GpuLookupTable(const DecodedLookup& decoded, LookupBackend backe
     }
     if (sizes <= 0 || px <= 0 || py <= 0 || pz <= 0)
       throw Error(ErrorKind::environment,
-                  "--lookup sparse: the driver reports no virtual page size for R32UI 3D textures");
+                  "the sparse lookup back end: the driver reports no virtual page size for R32UI 3D textures");
     driver_page_[0] = px, driver_page_[1] = py, driver_page_[2] = pz;
     const GLint max_sparse = gl_integer(GL_MAX_SPARSE_3D_TEXTURE_SIZE_ARB);
     if (grid_cells_ > static_cast<std::uint32_t>(max_sparse))
-      throw Error(ErrorKind::environment, "--lookup sparse: level " + std::to_string(level) + " (" +
+      throw Error(ErrorKind::environment, "the sparse lookup back end: level " + std::to_string(level) + " (" +
                                               std::to_string(grid_cells_) +
                                               "^3) is larger than the driver's sparse 3D limit " +
-                                              std::to_string(max_sparse) + " (use --lookup paged)");
+                                              std::to_string(max_sparse) + " (use the paged back end)");
     glCreateTextures(GL_TEXTURE_3D, 1, &cells_);
     use_nearest(cells_);
     // A level smaller than one driver page cannot be sparse (sizes must be page multiples): it is a small
@@ -420,9 +413,9 @@ std::vector<std::string> GpuLookupTable::shader_defines() const {
 }
 
 void GpuLookupTable::bind(const ShaderProgram& program) const {
-  glBindTextureUnit(4, page_table_);
-  glBindTextureUnit(5, cells_);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, occupancy_);
+  glBindTextureUnit(UNIT_LOOKUP_PAGE_TABLE, page_table_);
+  glBindTextureUnit(UNIT_LOOKUP_CELLS, cells_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_LOOKUP_OCCUPANCY, occupancy_);
   glUniform1i(program.uniform("lookup_grid_cells"), static_cast<GLint>(grid_cells_));
   glUniform3i(program.uniform("lookup_page_shift"), page_shift_[0], page_shift_[1], page_shift_[2]);
   glUniform3i(program.uniform("lookup_block_shift"), block_shift_[0], block_shift_[1], block_shift_[2]);

@@ -2,6 +2,7 @@
 
 #include <epoxy/gl.h>
 
+#include "gpu_contracts.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
 #include "vxp/formats/lod_points_codec.h"
@@ -10,6 +11,9 @@
 #include "vxp/runtime/shader_program.h"
 
 namespace vxp {
+
+static_assert(sizeof(PointRecord) == POINT_RECORD_WORDS * 4, "point_record.glsl reads the records in place");
+static_assert(sizeof(GpuDecodedPoint) == DECODED_POINT_BYTES, "points_decode.comp DecodedPoint");
 
 DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level) {
   const SectionInfo* section = reader.find(pkg::SectionKind::lod_points, level);
@@ -29,10 +33,11 @@ DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level) {
 GpuPointCloud::GpuPointCloud(const DecodedPoints& points) : count_(points.count), level_(points.level) {
   GLint max_texels = 0;
   glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
-  if (count_ * 5 > static_cast<std::uint64_t>(max_texels))
+  if (count_ * POINT_RECORD_WORDS > static_cast<std::uint64_t>(max_texels))
     throw Error(ErrorKind::environment, points.where + ": " + std::to_string(count_) +
                                             " points are more than this driver's buffer textures hold (" +
-                                            std::to_string(max_texels / 5) + "); draw a coarser level (--lod)");
+                                            std::to_string(max_texels / POINT_RECORD_WORDS) +
+                                            "); draw a coarser level");
   const auto& records = points.records;
   bytes_ = std::max<std::uint64_t>(records.size() * sizeof(PointRecord), 20);
   glCreateBuffers(1, &records_);
@@ -57,8 +62,8 @@ std::vector<GpuDecodedPoint> GpuPointCloud::download_decoded() const {
   decode.use();
   glUniform1ui(decode.uniform("point_count"), static_cast<GLuint>(count_));
   glUniform1ui(decode.uniform("level"), level_);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, records_);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, decoded);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_POINTS_DECODE_RECORDS, records_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_POINTS_DECODE_OUTPUT, decoded);
   glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   glGetNamedBufferSubData(decoded, 0, static_cast<GLsizeiptr>(out.size() * sizeof(GpuDecodedPoint)), out.data());

@@ -5,12 +5,15 @@
 #include <bit>
 #include <string>
 
+#include "gpu_contracts.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/shader_program.h"
 
 namespace vxp {
+
+static_assert(GpuSvo::kBinding == BINDING_SVO_NODES, "svo_traversal.glsl SvoNodes");
 
 namespace {
 

@@ -36,8 +36,8 @@ LevelStreamer::LevelStreamer(std::uint64_t budget_bytes, std::uint64_t upload_by
       lookups_(lookups),
       backend_(backend),
       wait_for_decodes_(wait_for_decodes) {
-  if (budget_ == 0) throw Error(ErrorKind::usage, "--gpu-budget must be more than 0 MB");
-  if (upload_per_frame_ == 0) throw Error(ErrorKind::usage, "--upload-budget must be more than 0 MB");
+  if (budget_ == 0) throw Error(ErrorKind::usage, "the GPU budget must be more than 0 bytes");
+  if (upload_per_frame_ == 0) throw Error(ErrorKind::usage, "the upload budget must be more than 0 bytes a frame");
 }
 
 LevelStreamer::~LevelStreamer() {
@@ -140,7 +140,7 @@ void LevelStreamer::load_now(const LevelKey& key) {
   const std::uint64_t bytes =
       planned_points_bytes(decoded.points) + (lookups_ ? GpuLookupTable::planned_gpu_bytes(decoded.directory) : 0);
   if (!make_room(bytes, Priority{0, -1.0, false}, true))  // before all that any instance wants
-    throw Error(ErrorKind::usage, "--gpu-budget " + std::to_string(budget_ >> 20) +
+    throw Error(ErrorKind::usage, "a GPU budget of " + std::to_string(budget_ >> 20) +
                                       " MB: " + key.first->reader().path().string() + ": its coarsest level (" +
                                       std::to_string(key.second) + ", about " + std::to_string((bytes >> 20) + 1) +
                                       " MB) does not fit beside the other packages' coarsest levels");

@@ -118,6 +118,16 @@ std::uint32_t VoxelObject::stored_level(std::uint32_t level, bool exact) const {
   return it == levels_.begin() ? levels_.front() : *(it - 1);
 }
 
+std::uint64_t VoxelObject::point_count(std::uint32_t level) const {
+  const SectionInfo* section = reader_.find(pkg::SectionKind::lod_points, level);
+  return section ? section->item_count : 0;
+}
+
+std::uint32_t VoxelObject::proxy_triangle_count() const {
+  const SectionInfo* section = reader_.find(pkg::SectionKind::proxy_mesh);
+  return section ? static_cast<std::uint32_t>(section->item_count) : 0;
+}
+
 const GpuProxy& VoxelObject::proxy() {
   if (!proxy_) proxy_ = std::make_unique<GpuProxy>(reader_);
   return *proxy_;

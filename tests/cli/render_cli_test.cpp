@@ -433,8 +433,8 @@ TEST_F(RenderCli, RendersASceneFileFrameByFrameWithItsInstanceCounters) {
   EXPECT_EQ(report["scene"], scene.string());
   ASSERT_EQ(report["frames"].size(), 2u);
   const auto& stats = report["frames"][0]["stats"];
-  EXPECT_EQ(stats["objects_drawn"], 3) << stats.dump();
-  EXPECT_EQ(stats["objects_culled"], 1) << "the one behind the camera";
+  EXPECT_EQ(stats["instances_drawn"], 3) << stats.dump();
+  EXPECT_EQ(stats["instances_culled"], 1) << "the one behind the camera";
   Image first, second;
   std::string error;
   ASSERT_TRUE(read_image(report["frames"][0]["image"].get<std::string>(), first, error)) << error;

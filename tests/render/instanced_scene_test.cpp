@@ -70,7 +70,7 @@ TEST(Instances, MatchTheirTrianglesWhereverTheyArePlaced) {
   EXPECT_GE(error.silhouette_iou, 0.97);
   EXPECT_LE(error.hole_fraction, 0.005);
   EXPECT_EQ(error.non_finite_values, 0u);
-  EXPECT_EQ(frame.stats.objects_drawn, 3);
+  EXPECT_EQ(frame.stats.instances_drawn, 3);
   // Which instance each pixel shows agrees with which triangles are nearest there.
   std::size_t both = 0, agree = 0;
   for (std::size_t i = 0; i < frame.images.pixels(); ++i) {
@@ -119,8 +119,8 @@ TEST(Instances, OutsideTheFrustumCostNothing) {
   }
   const Frame one = render_scene(alone, settings, camera);
   const Frame many = render_scene(crowded, settings, camera);
-  EXPECT_EQ(many.stats.objects_culled, 80);
-  EXPECT_EQ(many.stats.objects_drawn, 1);
+  EXPECT_EQ(many.stats.instances_culled, 80);
+  EXPECT_EQ(many.stats.instances_drawn, 1);
   EXPECT_EQ(many.stats.filter_pixels, one.stats.filter_pixels);
   EXPECT_EQ(many.stats.slots_filled, one.stats.slots_filled);
   EXPECT_EQ(many.stats.pages_resident, one.stats.pages_resident);
@@ -143,8 +143,8 @@ TEST(Instances, OccludedInstanceIsCulledAndAVisibleOneNever) {
   hidden.voxels.push_back(instance_of(object, at(0.2, 0.1, -3, 0.5), 2));
   const Frame alone = render_scene(front, settings, camera);
   const Frame with_hidden = render_scene(hidden, settings, camera);
-  EXPECT_EQ(with_hidden.stats.objects_drawn, 2);
-  EXPECT_EQ(with_hidden.stats.objects_occluded, 1);
+  EXPECT_EQ(with_hidden.stats.instances_drawn, 2);
+  EXPECT_EQ(with_hidden.stats.instances_occluded, 1);
   EXPECT_EQ(count_id(with_hidden.images, 2), 0u);
   EXPECT_EQ(with_hidden.images.object_id, alone.images.object_id);
   EXPECT_LE(max_colour_difference(with_hidden.images, alone.images), 1);
@@ -159,7 +159,7 @@ TEST(Instances, OccludedInstanceIsCulledAndAVisibleOneNever) {
   Scene peeking = front;
   peeking.voxels.push_back(instance_of(object, at(1.9, 0.3, -3, 0.8), 2));
   const Frame seen = render_scene(peeking, settings, camera);
-  EXPECT_EQ(seen.stats.objects_occluded, 0);
+  EXPECT_EQ(seen.stats.instances_occluded, 0);
   EXPECT_GT(count_id(seen.images, 2), 100u);
   settings.occlusion_culling = false;
   const Frame seen_unculled = render_scene(peeking, settings, camera);
@@ -176,8 +176,8 @@ TEST(Instances, EachInstanceIsDrawnAtTheLevelOfItsOwnSizeOnScreen) {
   for (int i = 0; i < 12; ++i) line.voxels.push_back(instance_of(object, at(0, 0, -3.0 * i * i), i));
   const Camera camera = looking_at({1.5, 0.8, 4}, {0, 0, -60});
   const Frame f = render_scene(line, test::test_settings(160, RenderMode::ssbvb), camera);
-  ASSERT_EQ(f.stats.objects_drawn, 12);
-  EXPECT_GE(f.stats.objects_per_level.size(), 3u) << "several levels along the line";
+  ASSERT_EQ(f.stats.instances_drawn, 12);
+  EXPECT_GE(f.stats.instances_per_level.size(), 3u) << "several levels along the line";
   RenderSettings probe = test::test_settings(160, RenderMode::ssbvb);
   const Renderer renderer(probe);
   EXPECT_GT(renderer.choose_level(line.voxels.front(), camera), renderer.choose_level(line.voxels.back(), camera));
@@ -197,8 +197,8 @@ TEST(Instances, FourThousandNinetySixInstancesRender) {
   RenderSettings settings = test::test_settings(192, RenderMode::ssbvb);
   settings.height = 108;
   const Frame f = render_scene(grid, settings, camera);
-  EXPECT_EQ(f.stats.objects_drawn + f.stats.objects_culled + f.stats.objects_skipped, 4096);
-  EXPECT_GT(f.stats.objects_drawn, 3000);
+  EXPECT_EQ(f.stats.instances_drawn + f.stats.instances_culled + f.stats.instances_skipped, 4096);
+  EXPECT_GT(f.stats.instances_drawn, 3000);
   std::set<std::uint32_t> seen;
   std::size_t covered = 0;
   for (std::size_t i = 0; i < f.images.pixels(); ++i) {
@@ -211,7 +211,7 @@ TEST(Instances, FourThousandNinetySixInstancesRender) {
   }
   EXPECT_GT(covered, f.images.pixels() / 5);
   EXPECT_GT(seen.size(), 1000u) << "most of the grid is on screen";
-  EXPECT_GT(f.stats.objects_occluded, 0) << "the far rows hide behind the near ones";
+  EXPECT_GT(f.stats.instances_occluded, 0) << "the far rows hide behind the near ones";
 }
 
 // Triangles in front of voxels and voxels in front of triangles, in one frame: which object each pixel shows

@@ -74,7 +74,7 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
   Renderer unlimited(settings);
   const FrameStats reference_stats = unlimited.render(f.scene(unlimited_object), f.camera);
   const FrameImages reference = unlimited.read_back();
-  ASSERT_GE(reference_stats.objects_per_level.size(), 3u) << "the instances want several levels";
+  ASSERT_GE(reference_stats.instances_per_level.size(), 3u) << "the instances want several levels";
   const auto bytes = unlimited_object.gpu_bytes();
   const std::uint64_t wanted = bytes.at("points") + bytes.at("lookup");
   const std::uint64_t everything = all_levels_bytes(f.package);
@@ -106,7 +106,7 @@ TEST(Streaming, ConvergesToTheUnlimitedFrameWithinTheBudgetAndNeverHoles) {
     if (stats.stream.instances_standing_in == 0 && stats.stream.pending == 0) {
       complete_at = frame;
       expect_same_frame(images, reference);
-      EXPECT_EQ(stats.objects_per_level, reference_stats.objects_per_level);
+      EXPECT_EQ(stats.instances_per_level, reference_stats.instances_per_level);
     }
   }
   EXPECT_GE(complete_at, 2) << "an eighth of the wanted bytes a frame: several frames to converge";

@@ -75,7 +75,7 @@ TEST(ViewRobustness, EyeInsideTheObjectSeesItsInsideEverywhere) {
     std::size_t covered = 0;
     for (auto c : frame.coverage) covered += c != 0;
     EXPECT_EQ(covered, frame.pixels()) << to_string(mode) << ": the sphere surrounds the eye";
-    EXPECT_EQ(stats.objects_culled, 0);
+    EXPECT_EQ(stats.instances_culled, 0);
   }
 }
 
@@ -140,7 +140,7 @@ TEST(ViewRobustness, AnObjectBehindTheCameraIsCulled) {
   FrameStats stats;
   const FrameImages frame =
       test::render_package(package, test::test_settings(64, RenderMode::ssbvb), camera, glm::dmat4(1), &stats);
-  EXPECT_EQ(stats.objects_culled, 1);
+  EXPECT_EQ(stats.instances_culled, 1);
   for (auto c : frame.coverage) ASSERT_EQ(c, 0);
   for (std::size_t i = 3; i < frame.colour.size(); i += 4)
     ASSERT_EQ(frame.colour[i], 0) << "alpha where nothing was drawn";

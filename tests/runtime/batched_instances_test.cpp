@@ -46,16 +46,16 @@ void expect_same_frame(const Frame& batched, const Frame& reference) {
   EXPECT_EQ(id_mismatches, 0u) << "pixels whose object id differs";
   EXPECT_EQ(depth_mismatches, 0u) << "pixels whose depth differs";
   EXPECT_EQ(colour_mismatches, 0u) << "colour channels that differ by more than 2";
-  EXPECT_EQ(batched.stats.objects_drawn, reference.stats.objects_drawn);
-  EXPECT_EQ(batched.stats.objects_culled, reference.stats.objects_culled);
-  EXPECT_EQ(batched.stats.objects_skipped, reference.stats.objects_skipped);
-  EXPECT_EQ(batched.stats.objects_occluded, reference.stats.objects_occluded);
-  EXPECT_EQ(batched.stats.objects_per_level, reference.stats.objects_per_level);
+  EXPECT_EQ(batched.stats.instances_drawn, reference.stats.instances_drawn);
+  EXPECT_EQ(batched.stats.instances_culled, reference.stats.instances_culled);
+  EXPECT_EQ(batched.stats.instances_skipped, reference.stats.instances_skipped);
+  EXPECT_EQ(batched.stats.instances_occluded, reference.stats.instances_occluded);
+  EXPECT_EQ(batched.stats.instances_per_level, reference.stats.instances_per_level);
   EXPECT_EQ(batched.stats.slots_filled, reference.stats.slots_filled) << "the same rays marched";
   EXPECT_EQ(batched.stats.billboards, reference.stats.billboards);
   EXPECT_EQ(batched.stats.pages_resident, reference.stats.pages_resident);
   EXPECT_GT(batched.stats.batch_groups, 0);
-  EXPECT_EQ(reference.stats.batch_groups, 0) << "the reference drew per instance";
+  EXPECT_EQ(reference.stats.batch_groups, reference.stats.instances_drawn) << "the reference drew an instance a group";
 }
 
 }  // namespace
@@ -78,14 +78,15 @@ TEST(BatchedInstances, OverlappingGridEqualsPerInstancePasses) {
   const Frame batched = render(grid, settings, camera, true);
   const Frame reference = render(grid, settings, camera, false);
   expect_same_frame(batched, reference);
-  EXPECT_GT(batched.stats.objects_culled, 0);
-  EXPECT_GE(batched.stats.objects_per_level.size(), 2u) << "several levels";
+  EXPECT_GT(batched.stats.instances_culled, 0);
+  EXPECT_GE(batched.stats.instances_per_level.size(), 2u) << "several levels";
   EXPECT_GT(batched.stats.batch_layers, 3) << "overlapping rectangles go to different layers";
-  EXPECT_LT(batched.stats.batch_groups, batched.stats.objects_drawn * 2 / 3) << "and many instances share a draw";
+  EXPECT_EQ(reference.stats.batch_layers, reference.stats.instances_drawn) << "the reference: an instance a layer";
+  EXPECT_LT(batched.stats.batch_groups, batched.stats.instances_drawn * 2 / 3) << "and many instances share a draw";
   // The far instances' pre-passes draw their proxy's box, the near ones' their proxy: both in the same layers.
-  EXPECT_GT(batched.stats.objects_box_proxy, 10);
-  EXPECT_LT(batched.stats.objects_box_proxy, batched.stats.objects_drawn - 10);
-  EXPECT_EQ(batched.stats.objects_box_proxy, reference.stats.objects_box_proxy);
+  EXPECT_GT(batched.stats.instances_box_proxy, 10);
+  EXPECT_LT(batched.stats.instances_box_proxy, batched.stats.instances_drawn - 10);
+  EXPECT_EQ(batched.stats.instances_box_proxy, reference.stats.instances_box_proxy);
 }
 
 // Mirrored, scaled, rotated and tinted instances crossing each other, and the eye inside the proxy of one
@@ -107,7 +108,7 @@ TEST(BatchedInstances, MirroredScaledTintedAndEnclosingInstancesEqualPerInstance
   const Frame batched = render(scene, settings, camera, true);
   const Frame reference = render(scene, settings, camera, false);
   expect_same_frame(batched, reference);
-  EXPECT_EQ(batched.stats.objects_drawn, 6);
+  EXPECT_EQ(batched.stats.instances_drawn, 6);
   // Every instance is seen, with its tint.
   for (std::uint32_t id = 1; id <= 6; ++id) {
     std::size_t n = 0;
@@ -135,13 +136,13 @@ TEST(BatchedInstances, PartlyOccludedClusterEqualsPerInstancePassesAndCountsTheS
   const Frame batched = render(scene, settings, camera, true);
   const Frame reference = render(scene, settings, camera, false);
   expect_same_frame(batched, reference);
-  EXPECT_GT(reference.stats.objects_occluded, 3) << "the wall hides part of the cluster";
-  EXPECT_LT(reference.stats.objects_occluded, 55) << "and not all of it";
+  EXPECT_GT(reference.stats.instances_occluded, 3) << "the wall hides part of the cluster";
+  EXPECT_LT(reference.stats.instances_occluded, 55) << "and not all of it";
   // Without occlusion culling the frame is the same and nothing is counted hidden, batched or not.
   settings.occlusion_culling = false;
   const Frame unculled = render(scene, settings, camera, true);
   EXPECT_EQ(unculled.images.object_id, batched.images.object_id);
-  EXPECT_EQ(unculled.stats.objects_occluded, 0);
+  EXPECT_EQ(unculled.stats.instances_occluded, 0);
 }
 
 // The points mode batches too (one instanced draw per package and level): the same frame as per instance.

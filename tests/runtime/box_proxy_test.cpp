@@ -53,8 +53,8 @@ TEST(BoxProxy, FinestLevelFrameEqualsTheProxyFrame) {
     SCOPED_TRACE(batched ? "batched" : "per instance");
     const test::RenderedFrame proxy = render(scene, settings, false, batched);
     const test::RenderedFrame box = render(scene, settings, true, batched);
-    EXPECT_EQ(proxy.stats.objects_box_proxy, 0);
-    EXPECT_EQ(box.stats.objects_box_proxy, 5);
+    EXPECT_EQ(proxy.stats.instances_box_proxy, 0);
+    EXPECT_EQ(box.stats.instances_box_proxy, 5);
     std::size_t covered = 0, id_mismatches = 0, depth_mismatches = 0;
     for (std::size_t i = 0; i < proxy.images.pixels(); ++i) {
       covered += proxy.images.coverage[i] != 0;
@@ -125,10 +125,10 @@ TEST(BoxProxy, ChosenByScreenAreaAgainstProxyTriangles) {
   const Camera camera = looking_at({0, 0, 4}, {0, 0, 0});
   const test::RenderedFrame n = test::render_scene(near, settings, camera),
                             f = test::render_scene(far, settings, camera);
-  EXPECT_EQ(n.stats.objects_box_proxy, 0) << "a sphere filling half the frame: " << triangles << " triangles";
-  EXPECT_EQ(f.stats.objects_box_proxy, 1) << "a sphere a few pixels wide";
+  EXPECT_EQ(n.stats.instances_box_proxy, 0) << "a sphere filling half the frame: " << triangles << " triangles";
+  EXPECT_EQ(f.stats.instances_box_proxy, 1) << "a sphere a few pixels wide";
   EXPECT_GT(f.stats.slots_filled, 0u) << "and still drawn";
   RenderSettings points = settings;
   points.mode = RenderMode::points;
-  EXPECT_EQ(test::render_scene(far, points, camera).stats.objects_box_proxy, 0) << "points mode has no pre-pass";
+  EXPECT_EQ(test::render_scene(far, points, camera).stats.instances_box_proxy, 0) << "points mode has no pre-pass";
 }

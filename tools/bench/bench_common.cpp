@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "vxp/runtime/level_streamer.h"
+#include "vxp/runtime/renderer.h"
 
 namespace vxp {
 
@@ -64,6 +65,33 @@ nlohmann::json streaming_json(const StreamingStats& s) {
           {"pending", s.pending},
           {"pending_in_view", s.pending_in_view},
           {"instances_standing_in", s.instances_standing_in}};
+}
+
+nlohmann::json frame_stats_json(const FrameStats& stats) {
+  nlohmann::json passes = nlohmann::json::object();
+  for (const auto& [name, ms] : stats.gpu_ms) passes[name] = ms;
+  nlohmann::json per_level = nlohmann::json::object();
+  for (const auto& [level, count] : stats.instances_per_level) per_level[std::to_string(level)] = count;
+  return {{"level", stats.level},
+          {"gpu_ms", passes},
+          {"gpu_total_ms", stats.gpu_total_ms},
+          {"cpu_ms", stats.cpu_ms},
+          {"instances_culled", stats.instances_culled},
+          {"instances_skipped", stats.instances_skipped},
+          {"instances_drawn", stats.instances_drawn},
+          {"instances_occluded", stats.instances_occluded},
+          {"instances_box_proxy", stats.instances_box_proxy},
+          {"instances_per_level", per_level},
+          {"filter_pixels", stats.filter_pixels},
+          {"batch_layers", stats.batch_layers},
+          {"batch_groups", stats.batch_groups},
+          {"slots_filled", stats.slots_filled},
+          {"mean_steps", stats.mean_steps},
+          {"max_steps", stats.max_steps},
+          {"billboards", stats.billboards},
+          {"pages_resident", stats.pages_resident},
+          {"gpu_bytes", stats.gpu_bytes},
+          {"streaming", stats.streaming ? streaming_json(stats.stream) : nlohmann::json(nullptr)}};
 }
 
 }  // namespace vxp

@@ -27,26 +27,15 @@ nlohmann::json time_frames(Renderer& renderer, const Scene& scene, const Camera&
     gpu.push_back(last.gpu_total_ms);
   }
   const FrameImages images = renderer.read_back();
-  nlohmann::json levels = nlohmann::json::object();
-  for (const auto& [level, count] : last.objects_per_level) levels[std::to_string(level)] = count;
   std::uint64_t voxel_bytes = 0;
   for (const auto& [name, bytes] : last.gpu_bytes)
     if (name == "points" || name == "lookup") voxel_bytes += bytes;
-  return {{"cpu_ms", spread(cpu)},
-          {"gpu_ms", spread(gpu)},
-          {"covered_pixels", covered(images)},
-          {"instances_drawn", last.objects_drawn},
-          {"instances_culled", last.objects_culled},
-          {"instances_occluded", last.objects_occluded},
-          {"instances_box_proxy", last.objects_box_proxy},
-          {"instances_skipped", last.objects_skipped},
-          {"instances_per_level", levels},
-          {"filter_pixels", last.filter_pixels},
-          {"slots_filled", last.slots_filled},
-          {"billboards", last.billboards},
-          {"batch_layers", last.batch_layers},
-          {"batch_groups", last.batch_groups},
-          {"points_and_lookup_gpu_bytes", voxel_bytes}};
+  nlohmann::json result = frame_stats_json(last);
+  result["cpu_ms"] = spread(cpu);
+  result["gpu_ms"] = spread(gpu);
+  result["covered_pixels"] = covered(images);
+  result["points_and_lookup_gpu_bytes"] = voxel_bytes;
+  return result;
 }
 
 RenderSettings settings_for(const SceneBenchOptions& o, RenderMode mode, const SceneDescription& scene) {

@@ -14,6 +14,7 @@
 #include "tools/common/heap_settings.h"
 #include "tools/common/progress.h"
 #include "tools/render/scene_file.h"
+#include "view_options.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
@@ -58,14 +59,7 @@ std::vector<std::uint32_t> parse_levels(const std::string& text) {
 
 std::vector<std::pair<int, int>> parse_sizes(const std::string& text) {
   std::vector<std::pair<int, int>> sizes;
-  for (const std::string& part : split(text)) {
-    const auto x = part.find('x');
-    if (x == std::string::npos) throw Error(ErrorKind::usage, "--sizes '" + text + "': expected WxH[,WxH...]");
-    const int w = parse_int("--sizes", part.substr(0, x)), h = parse_int("--sizes", part.substr(x + 1));
-    if (w < 1 || h < 1 || w > 16384 || h > 16384)
-      throw Error(ErrorKind::usage, "--sizes '" + text + "': 1..16384 each");
-    sizes.emplace_back(w, h);
-  }
+  for (const std::string& part : split(text)) sizes.push_back(parse_image_size("--sizes", part));
   if (sizes.empty()) throw Error(ErrorKind::usage, "--sizes: give at least one WxH");
   return sizes;
 }
@@ -163,7 +157,7 @@ nlohmann::json run_scene(const std::string& scene, const std::string& modes, con
   options.scene = scene;
   options.modes.clear();
   for (const std::string& m : split(modes)) {
-    const RenderMode mode = parse_render_mode(m);
+    const RenderMode mode = parse_mode("--modes", m);
     if (mode == RenderMode::mesh) throw Error(ErrorKind::usage, "--modes: a scene bench times ssbvb, points, raytrace");
     options.modes.push_back(mode);
   }
@@ -181,8 +175,8 @@ nlohmann::json run_scene(const std::string& scene, const std::string& modes, con
   options.gpu_budget_bytes = static_cast<std::uint64_t>(gpu_budget_mb * 1048576.0);
   options.upload_bytes_per_frame = static_cast<std::uint64_t>(upload_budget_mb * 1048576.0);
   options.path_frames = path_frames;
-  options.lookup = parse_lookup_backend(lookup);
-  read_scene_file(scene);  // its errors before any GL work
+  options.lookup = parse_lookup("--lookup", lookup);
+  read_scene_file(scene);     // its errors before any GL work
   tune_heap_for_rendering();  // as vxp render does: timed frames stream the same way
   GlContext context;
   Progress progress("bench", options.modes.size() * (single ? 2 : 1), global.show_progress());
@@ -258,11 +252,11 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
     }
     options.modes.clear();
     for (const std::string& m : split(o->modes)) {
-      const RenderMode mode = parse_render_mode(m);
+      const RenderMode mode = parse_mode("--modes", m);
       if (mode == RenderMode::mesh) throw Error(ErrorKind::usage, "--modes: mesh is the reference, always rendered");
       options.modes.push_back(mode);
     }
-    options.lookup = parse_lookup_backend(o->lookup);
+    options.lookup = parse_lookup("--lookup", o->lookup);
     // Debian's python3 (where python3-matplotlib installs), not whichever python3 a PATH puts first.
     const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     if (!o->plot.empty() && std::system((python + " -c 'import matplotlib' 2>/dev/null").c_str()) != 0)

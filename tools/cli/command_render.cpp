@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <tuple>
 
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "tools/render/frame_output.h"
 #include "tools/render/reference_mesh.h"
 #include "tools/render/scene_loader.h"
+#include "view_options.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_context.h"
 #include "vxp/runtime/mesh_object.h"
@@ -97,22 +99,16 @@ glm::dvec3 parse_vector(const std::string& option, const std::string& text) {
 
 RenderSettings settings_from(const RenderOptions& o) {
   RenderSettings s;
-  const auto x = o.size.find('x');
+  std::tie(s.width, s.height) = parse_image_size("--size", o.size);
+  s.mode = parse_mode("--mode", o.mode);
   char* end = nullptr;
-  if (x == std::string::npos) throw Error(ErrorKind::usage, "--size '" + o.size + "': expected WxH, e.g. 1280x720");
-  s.width = static_cast<int>(std::strtol(o.size.c_str(), &end, 10));
-  const bool width_ok = end == o.size.c_str() + x;
-  s.height = static_cast<int>(std::strtol(o.size.c_str() + x + 1, &end, 10));
-  if (!width_ok || *end != '\0' || s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
-    throw Error(ErrorKind::usage, "--size '" + o.size + "': expected WxH with each 1..16384");
-  s.mode = parse_render_mode(o.mode);
   if (o.lod != "auto") {
     const long level = std::strtol(o.lod.c_str(), &end, 10);
     if (o.lod.empty() || *end != '\0' || level < 0 || level > 16)
       throw Error(ErrorKind::usage, "--lod '" + o.lod + "': expected auto or a level 0..16");
     s.lod = static_cast<int>(level);
   }
-  s.lookup = parse_lookup_backend(o.lookup);
+  s.lookup = parse_lookup("--lookup", o.lookup);
   if (o.billboards != "filled" && o.billboards != "all")
     throw Error(ErrorKind::usage, "--billboards '" + o.billboards + "': expected filled or all");
   s.draw_filled_slots_only = o.billboards == "filled";
@@ -144,31 +140,6 @@ RenderSettings settings_from(const RenderOptions& o) {
   return s;
 }
 
-nlohmann::json stats_json(const FrameStats& stats) {
-  nlohmann::json passes = nlohmann::json::object();
-  for (const auto& [name, ms] : stats.gpu_ms) passes[name] = ms;
-  nlohmann::json per_level = nlohmann::json::object();
-  for (const auto& [level, count] : stats.objects_per_level) per_level[std::to_string(level)] = count;
-  return {{"level", stats.level},
-          {"gpu_ms", passes},
-          {"gpu_total_ms", stats.gpu_total_ms},
-          {"cpu_ms", stats.cpu_ms},
-          {"objects_culled", stats.objects_culled},
-          {"objects_skipped", stats.objects_skipped},
-          {"objects_drawn", stats.objects_drawn},
-          {"objects_occluded", stats.objects_occluded},
-          {"objects_box_proxy", stats.objects_box_proxy},
-          {"objects_per_level", per_level},
-          {"filter_pixels", stats.filter_pixels},
-          {"slots_filled", stats.slots_filled},
-          {"mean_steps", stats.mean_steps},
-          {"max_steps", stats.max_steps},
-          {"billboards", stats.billboards},
-          {"pages_resident", stats.pages_resident},
-          {"gpu_bytes", stats.gpu_bytes},
-          {"streaming", stats.streaming ? streaming_json(stats.stream) : nlohmann::json(nullptr)}};
-}
-
 void print_stats(const FrameStats& stats) {
   std::fprintf(stderr, "  level %d, cpu %.2f ms, gpu %.2f ms:", stats.level, stats.cpu_ms, stats.gpu_total_ms);
   for (const auto& [name, ms] : stats.gpu_ms) std::fprintf(stderr, " %s %.2f", name.c_str(), ms);
@@ -179,8 +150,8 @@ void print_stats(const FrameStats& stats) {
   std::fprintf(stderr,
                "  instances: %d drawn (%d found hidden, %d with the proxy's box), %d outside the frustum, %d skipped; "
                "filter pixels %llu\n",
-               stats.objects_drawn, stats.objects_occluded, stats.objects_box_proxy, stats.objects_culled,
-               stats.objects_skipped, static_cast<unsigned long long>(stats.filter_pixels));
+               stats.instances_drawn, stats.instances_occluded, stats.instances_box_proxy, stats.instances_culled,
+               stats.instances_skipped, static_cast<unsigned long long>(stats.filter_pixels));
   if (stats.streaming) {
     const StreamingStats& s = stats.stream;
     std::fprintf(stderr,
@@ -287,7 +258,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
     base.up = parse_vector("--up", o.up);
     base.fov_y_degrees = o.fov;
   } else if (!scene_camera) {
-    base = parse_orbit(o.camera, bounds, o.fov);
+    base = parse_orbit("--camera", o.camera, bounds, o.fov);
   }
   auto camera_of = [&](int f) {
     if (scene_camera) return *scene_file->camera_at(f);
@@ -328,7 +299,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
       write_aux_exr(frame, aux);
       entry["aux"] = aux.string();
     }
-    if (o.stats) entry["stats"] = stats_json(stats);
+    if (o.stats) entry["stats"] = frame_stats_json(stats);
     if (o.compare && settings.mode != RenderMode::mesh) {
       Scene reference_scene;
       reference_scene.meshes.push_back(reference.get());

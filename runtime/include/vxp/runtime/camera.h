@@ -34,9 +34,6 @@ Sphere enclose(const Sphere& a, const Sphere& b);
 Camera orbit_camera(const Sphere& around, double yaw_degrees, double pitch_degrees, double distance_radii = 0,
                     double fov_y_degrees = 40);
 
-// Parses "orbit:YAW,PITCH[,DIST]" (degrees, bounding radii). Throws vxp::Error (usage) naming the text.
-Camera parse_orbit(const std::string& text, const Sphere& around, double fov_y_degrees);
-
 // Near and far planes around `scene`; the camera may be inside. The far plane is where the pixel rays end (t = 1
 // in pixel_ray.glsl) and encloses the scene; the near plane lies in front of it, and where the camera is inside the
 // scene at kNearFraction of the far distance: reversed-Z float depth is as precise at 1e7 times the near distance

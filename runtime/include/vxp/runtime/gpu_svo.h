@@ -27,7 +27,7 @@ class ShaderProgram;
 class GpuSvo {
  public:
   // The SSBO binding of `SvoNodes` in svo_traversal.glsl.
-  static constexpr unsigned kBinding = 6;
+  static constexpr unsigned kBinding = 14;  // BINDING_SVO_NODES of shaders/gpu_contracts.glsl
   // The package's deepest level; svo_traversal.glsl's stack (SVO_MAX_LEVEL) holds one node per level.
   static constexpr std::uint32_t kMaxLevel = pkg::kMaxLevel;
 

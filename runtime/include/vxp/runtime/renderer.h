@@ -26,12 +26,16 @@ namespace vxp {
 
 class VoxelObject;
 class MeshObject;
-class ShaderProgram;
+class PassTimer;
+class ProgramCache;
+struct FrameTargets;
 
 enum class RenderMode { ssbvb, points, raytrace, mesh };
 const char* to_string(RenderMode mode);
 // Throws vxp::Error (usage) for anything but ssbvb, points, raytrace, mesh.
 RenderMode parse_render_mode(const std::string& text);
+
+constexpr int kMaxImageSize = 16384;  // pixels along either side
 
 // Towards the light, view space (normalized on use); colour linear.
 struct DirectionalLight {
@@ -73,9 +77,10 @@ struct RenderSettings {
   bool occlusion_culling = true;
   // Batch the instances' passes (ssbvb, points): ssbvb runs one proxy pre-pass, one filter dispatch and one
   // billboard draw per package and level for each layer of instances whose screen rectangles do not overlap
-  // (runtime/src/instance_batches.h), points one instanced draw per package and level. The same frame and
-  // counters as one set of passes per instance (false: the reference, and what the per-instance cost was).
-  // The ssbvb W x H draw (draw_filled_slots_only = false) and raytrace are drawn per instance either way.
+  // (runtime/src/frame_plan.h), points one instanced draw per package and level. The same frame and counters
+  // as one set of passes per instance (false: every instance a layer and a group of its own, the reference, and
+  // what the per-instance cost was). The ssbvb W x H draw (draw_filled_slots_only = false) and raytrace are
+  // drawn an instance at a time either way.
   bool batch_instances = true;
   // Streaming (level_streamer.h; ssbvb and points modes): a GPU memory budget for points and lookup tables,
   // and the bytes uploaded per frame. 0: every level a frame needs is uploaded when first needed and kept.
@@ -120,15 +125,15 @@ struct FrameStats {
   // Voxel instances: outside the view frustum (no GPU work at all), smaller on screen than
   // settings.skip_below_pixels (none either), drawn, and drawn but found hidden behind what was drawn
   // before them (the proxy pre-pass passed no fragment, so the filter found nothing and no billboard).
-  int objects_culled = 0;
-  int objects_skipped = 0;
-  int objects_drawn = 0;
-  int objects_occluded = 0;
-  int objects_box_proxy = 0;  // drawn instances whose pre-pass drew the proxy's box (box_proxy_pixels_per_triangle)
-  std::map<std::uint32_t, int> objects_per_level;  // drawn instances by level
-  std::uint64_t filter_pixels = 0;                 // pixels the filter (or ray tracer) dispatched over
-  // Batched passes (settings.batch_instances): ssbvb layers of non-overlapping instances, and the groups
-  // (package and level) drawn with one filter dispatch and one billboard draw each (points: one draw each).
+  int instances_culled = 0;
+  int instances_skipped = 0;
+  int instances_drawn = 0;
+  int instances_occluded = 0;
+  int instances_box_proxy = 0;  // drawn instances whose pre-pass drew the proxy's box (box_proxy_pixels_per_triangle)
+  std::map<std::uint32_t, int> instances_per_level;  // drawn instances by level
+  std::uint64_t filter_pixels = 0;                   // pixels the filter (or ray tracer) dispatched over
+  // The passes' batches (frame_plan.h): ssbvb layers of non-overlapping instances, and the groups (package and
+  // level) drawn with one filter dispatch and one billboard draw each (points: one draw each).
   int batch_layers = 0;
   int batch_groups = 0;
   std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
@@ -156,7 +161,9 @@ struct FrameImages {
 
 class Renderer {
  public:
-  // Allocates the targets and builds the programs; needs a current GL 4.5 context (GlContext).
+  // Allocates the targets (each pass builds its programs the first time it runs); needs a current GL 4.5 context
+  // (GlContext). Throws vxp::Error (usage) for a size outside 1..kMaxImageSize, or a GPU budget in the raytrace
+  // mode.
   explicit Renderer(const RenderSettings& settings);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -175,40 +182,14 @@ class Renderer {
   std::uint32_t choose_level(const VoxelInstance& instance, const Camera& camera) const;
 
  private:
-  struct Targets;
-  struct Programs;
-  struct InstancePass;
-  // The instances to draw this frame, nearest first; counts the culled and skipped ones.
-  std::vector<InstancePass> plan_instances(const Scene& scene, const Camera& camera, const DepthRange& depth,
-                                           FrameStats& stats);
-  void draw_voxel_instance(InstancePass& pass, FrameStats& stats);
-  // The batched passes of all `passes` (ssbvb with the filled-slot draw, or points).
-  void draw_batched_ssbvb(const std::vector<InstancePass>& passes, FrameStats& stats);
-  void draw_batched_points(const std::vector<InstancePass>& passes, FrameStats& stats);
-  // Uploads the frame's instance table (shaders/instance_table.glsl) for `order`; `bit_bases` as its ids.y.
-  void upload_instance_table(const std::vector<const InstancePass*>& order,
-                             const std::vector<std::uint32_t>& bit_bases);
-  const ShaderProgram& use_batched_billboards(const ObjectMatrices& view, float backface_cos, int id_source);
-  void begin_pass(const char* name);
-  void end_pass();
-  const ShaderProgram& filter_program(const GpuLookupTable& table, bool batched = false);
+  // The streamer of this frame (settings.gpu_budget_bytes > 0, a voxel mode), begun; null without streaming.
+  LevelStreamer* begin_streaming();
 
   RenderSettings settings_;
-  std::unique_ptr<Targets> targets_;
-  std::unique_ptr<Programs> programs_;
-  struct PassTimer {
-    std::string name;
-    unsigned start, end;  // GL_TIMESTAMP queries (0 with settings.finish_timed_passes)
-    double cpu_ms = 0;    // settings.finish_timed_passes: from glFinish before to glFinish after the pass
-  };
-  double pass_started_ms_ = 0;     // settings.finish_timed_passes: when the open pass began
-  std::vector<PassTimer> timers_;  // this frame's passes
-  std::vector<unsigned> free_timers_;
-  std::vector<unsigned> free_queries_;       // GL_ANY_SAMPLES_PASSED, one per instance's proxy pre-pass (stats only)
+  std::unique_ptr<FrameTargets> targets_;
+  std::unique_ptr<PassTimer> timer_;
+  std::unique_ptr<ProgramCache> programs_;
   std::unique_ptr<LevelStreamer> streamer_;  // settings.gpu_budget_bytes > 0
-  std::vector<const GpuLookupTable*> counted_lookups_;  // this frame's, for FrameStats::pages_resident
-  struct BatchBuffers;
-  std::unique_ptr<BatchBuffers> batch_;  // the batched passes' per-frame buffers (grown on demand)
 };
 
 }  // namespace vxp

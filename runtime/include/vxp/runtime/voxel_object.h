@@ -63,6 +63,10 @@ class VoxelObject {
 
   // Levels with lod_points, ascending.
   const std::vector<std::uint32_t>& levels() const { return levels_; }
+  // What the table of contents says, without reading a section (a frame plans with these before any upload):
+  // the points of a stored level, and the proxy's triangles (0 without a proxy).
+  std::uint64_t point_count(std::uint32_t level) const;
+  std::uint32_t proxy_triangle_count() const;
   // The stored level nearest to `level` from below (or the coarsest); throws usage if none is at or below
   // `level` and `exact` is set.
   std::uint32_t stored_level(std::uint32_t level, bool exact) const;

@@ -1,0 +1,57 @@
+// The renderer's GPU memory of one image size: the G-buffer (paper 3.3, shaders/gbuffer_outputs.glsl) with its
+// depth-stencil, the smoothed normals and the shaded colour; the proxy pre-pass targets; the SSBVB and what the
+// filter writes beside it; the per-frame buffers the plan fills (instance table, tiles, draw commands); counters.
+// Allocated once for the renderer's size; the per-frame buffers grow on demand.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "vxp/runtime/renderer.h"
+
+namespace vxp {
+
+// A bit per point, so that the filter appends a voxel's point once however many pixels find it
+// (ssbvb_filter.comp, appended_bits): grown on demand and cleared before each use.
+struct AppendedBits {
+  unsigned buffer = 0;
+  std::uint64_t words = 0;
+
+  AppendedBits() = default;
+  AppendedBits(const AppendedBits&) = delete;
+  AppendedBits& operator=(const AppendedBits&) = delete;
+  ~AppendedBits();
+  // Room for `bits` bits (at least a word), every one cleared.
+  void clear(std::uint64_t bits);
+  std::uint64_t bytes() const { return words * 4; }
+};
+
+struct FrameTargets {
+  FrameTargets(int width, int height);
+  ~FrameTargets();
+  FrameTargets(const FrameTargets&) = delete;
+  FrameTargets& operator=(const FrameTargets&) = delete;
+
+  // Replaces the contents of a per-frame buffer with `bytes` bytes (at least 16 allocated).
+  static void fill(unsigned buffer, const void* data, std::size_t bytes);
+  // The images of the last frame, row 0 at the top.
+  FrameImages read() const;
+  std::uint64_t bytes() const;
+
+  int width, height;
+  // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id; depth-stencil.
+  unsigned albedo, position, normal, object, depth_stencil;
+  unsigned smoothed, colour;             // the smoothing and shading passes' outputs
+  unsigned entry, world, prepass_depth;  // the proxy pre-pass targets
+  unsigned gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
+  unsigned ssbvb;                                   // a point id per pixel
+  unsigned slot_instances;                          // the instance of each slot's point
+  unsigned filled_pairs;                            // (instance, point) per filled slot
+  unsigned march_stats, billboard_stats;            // counters (FrameStats)
+  unsigned instances, instance_seen, tiles, draws;  // per frame: instance table, pre-pass survivors, filter tiles,
+                                                    // indirect draws
+  AppendedBits appended;                            // a bit per point of each instance of a layer
+  unsigned empty_vertex_array;
+};
+
+}  // namespace vxp

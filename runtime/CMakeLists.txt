@@ -23,6 +23,7 @@ add_library(vxp_runtime STATIC
   src/program_cache.cpp
   src/renderer.cpp
   src/shader_program.cpp
+  src/sparse_commit_plan.cpp
   src/voxel_instance.cpp
   src/voxel_object.cpp)
 add_library(vxp::runtime ALIAS vxp_runtime)

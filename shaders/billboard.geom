@@ -10,7 +10,9 @@ layout(points) in;
 layout(triangle_strip, max_vertices = 4) out;
 
 flat in uint v_point[];
+flat in uvec3 v_cell[];
 flat out uint g_point;
+flat out uvec3 g_cell;
 
 #include "point_fetch.glsl"
 
@@ -29,7 +31,7 @@ void main() {
   uint instance = v_instance[0];
   mat4 model_view = frame_instances[instance].model_view;
   mat3 normal_to_view = frame_instances[instance].normal_to_view;
-  VoxelPoint p = fetch_point(id);
+  VoxelPoint p = fetch_point(id, v_cell[0]);
   vec3 centre = (model_view * vec4(p.centre, 1.0)).xyz;
   vec3 normal = normalize(normal_to_view * p.normal);
   if (dot(normal, normalize(-centre)) < backface_cos) return;
@@ -68,18 +70,22 @@ void main() {
   if (count_billboards) atomicAdd(billboards_emitted, 1u);
   g_point = id;
   g_instance = instance;
+  g_cell = v_cell[0];
   gl_Position = vec4(lo.x, lo.y, z, 1.0);
   EmitVertex();
   g_point = id;
   g_instance = instance;
+  g_cell = v_cell[0];
   gl_Position = vec4(hi.x, lo.y, z, 1.0);
   EmitVertex();
   g_point = id;
   g_instance = instance;
+  g_cell = v_cell[0];
   gl_Position = vec4(lo.x, hi.y, z, 1.0);
   EmitVertex();
   g_point = id;
   g_instance = instance;
+  g_cell = v_cell[0];
   gl_Position = vec4(hi.x, hi.y, z, 1.0);
   EmitVertex();
   EndPrimitive();

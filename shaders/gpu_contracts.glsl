@@ -6,37 +6,42 @@
 #define VXP_GPU_CONTRACTS
 
 // Shader storage buffers.
-#define BINDING_POINTS_DECODE_RECORDS 0  // points_decode.comp: packed records in
 #define BINDING_POINTS_DECODE_OUTPUT 1   // points_decode.comp: decoded points out
-#define BINDING_SSBVB_SLOTS 2            // one point id per pixel (the SSBVB; raytrace: the traced point)
+#define BINDING_SSBVB_SLOTS 2            // the SSBVB: a Slot (below) per pixel (raytrace: the traced voxel)
 #define BINDING_MARCH_STATS 3            // march_stats.glsl counters
 #define BINDING_BILLBOARD_STATS 4        // billboards emitted
-#define BINDING_LOOKUP_OCCUPANCY 5       // lookup.glsl: block and cell bits of the stored pages
+#define BINDING_LOOKUP_PAGE_TABLE 5      // lookup.glsl: a word per page
 #define BINDING_FILTER_TILES 6           // the filter dispatch's 8x8 tiles
+#define BINDING_LOOKUP_PAGE_RECORDS 7    // lookup.glsl (paged): per resident page its first block and block bits
 #define BINDING_FILLED_DRAWS 8           // one indirect draw command per group
 #define BINDING_APPENDED_BITS 9          // a bit per point of a layer's instances: appended once
 #define BINDING_FRAME_INSTANCES 10       // instance_table.glsl
-#define BINDING_SLOT_INSTANCES 11        // the instance of each slot's point
-#define BINDING_FILLED_PAIRS 12          // (instance, point) per filled slot, each group in its part
+#define BINDING_LOOKUP_BLOCKS 11         // lookup.glsl (paged): 3 words per non-empty block
+#define BINDING_FILLED_PIXELS 12         // per group's part: the pixel of the first slot of each voxel found
 #define BINDING_INSTANCE_SEEN 13         // a word per instance: a pre-pass fragment survived the occlusion test
 #define BINDING_SVO_NODES 14             // svo_traversal.glsl: (child_mask, first_child) per node
+#define BINDING_PROBE_CELLS 15           // lookup_probe.comp: cells in
+#define BINDING_PROBE_IDS 16             // lookup_probe.comp: ids out
 
 // Texture units.
 #define UNIT_GBUFFER_FIRST 0   // the screen-space passes' G-buffer inputs start here (0, 1, 2)
 #define UNIT_GBUFFER_POSITION 1
-#define UNIT_POINT_RECORDS 3   // point_fetch.glsl: the level's records as a buffer texture
-#define UNIT_LOOKUP_PAGE_TABLE 4
-#define UNIT_LOOKUP_CELLS 5
+#define UNIT_POINT_SURFACE 3   // point_fetch.glsl: the level's points, buffer textures
+#define UNIT_POINT_COLOUR 4
+#define UNIT_POINT_MATERIAL 5
+#define UNIT_POINT_CELLS 6
+#define UNIT_LOOKUP_BLOCKS 7   // lookup.glsl (sparse): the block texture
 
 // Image units.
-#define IMAGE_PROXY_ENTRY 0  // the pre-pass entry target the filter reads
+#define IMAGE_PROXY_SPAN 0      // the pre-pass targets the filter reads: entry and exit depth
+#define IMAGE_PROXY_INSTANCE 1  // and the instance of the proxy there
 
 // std430 layouts (bytes).
 #define FRAME_INSTANCE_BYTES 224  // instance_table.glsl FrameInstance
 #define DRAW_COMMAND_BYTES 16     // an indirect glDrawArrays command
-#define MARCH_STATS_BYTES 16      // march_stats.glsl MarchStats
+#define MARCH_STATS_BYTES 32      // march_stats.glsl MarchStats
 #define DECODED_POINT_BYTES 64    // points_decode.comp DecodedPoint
-#define POINT_RECORD_WORDS 5      // point_record.glsl: 32-bit words a point
+#define SLOT_BYTES 16             // an SSBVB slot: point, instance, cell (x | y << 16, z)
 
 // The filter dispatch is (min(tiles, FILTER_TILES_PER_ROW), rows) work groups of 8x8 pixels.
 #define FILTER_TILES_PER_ROW 32768
@@ -44,5 +49,7 @@
 
 // The empty slot and the empty lookup cell.
 #define EMPTY_POINT 0xFFFFFFFFu
+// Cells of a lookup block (4^3, a Morton run).
+#define LOOKUP_BLOCK_CELLS 64
 
 #endif  // VXP_GPU_CONTRACTS

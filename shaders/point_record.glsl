@@ -1,18 +1,12 @@
-// The lod_points record of formats/SPEC.md ("lod_points"): five 32-bit words a point.
-//   word 0: cell.x | cell.y << 16      word 1: cell.z | material << 16
-//   word 2: octahedral normal, snorm16 x2    word 3: uv, unorm16 x2    word 4: base colour RGBA8 sRGB
-// Shared by every pass that reads points (decode, filter, points mode).
+// The GPU point record (runtime/include/vxp/runtime/gpu_point_cloud.h): a 32-bit surface word a point,
+//   bits 0-11: octahedral normal x, snorm12; bits 12-23: y, snorm12; bits 24-31: the surface plane's offset from
+//   the cell centre along the normal, snorm8 in units of surface_offset_unit cells,
+// and, where the level's points differ in them, an RGB565 sRGB colour and a material index. Shared by every pass
+// that reads points (filter, billboards, resolve, decode).
 
-struct Point {
-  uvec3 cell;
-  uint material;
-  vec3 normal;
-  vec2 uv;
-  vec4 srgba;
-};
-
-vec3 decode_octahedral(uint octahedral) {
-  vec2 p = unpackSnorm2x16(octahedral);
+// The octahedral unit normal of a surface word (Cigolle et al. 2014).
+vec3 decode_surface_normal(uint word) {
+  vec2 p = vec2(ivec2(int(word << 20) >> 20, int(word << 8) >> 20)) / 2047.0;
   vec3 n = vec3(p.x, p.y, 1.0 - abs(p.x) - abs(p.y));
   float t = max(-n.z, 0.0);
   n.x += n.x >= 0.0 ? -t : t;
@@ -20,12 +14,7 @@ vec3 decode_octahedral(uint octahedral) {
   return normalize(n);
 }
 
-Point decode_point(uint w0, uint w1, uint w2, uint w3, uint w4) {
-  Point p;
-  p.cell = uvec3(w0 & 0xffffu, w0 >> 16, w1 & 0xffffu);
-  p.material = w1 >> 16;
-  p.normal = decode_octahedral(w2);
-  p.uv = unpackUnorm2x16(w3);
-  p.srgba = unpackUnorm4x8(w4);
-  return p;
-}
+// The surface plane's offset, in surface units (-127..127).
+float decode_surface_offset(uint word) { return float(int(word) >> 24); }
+
+vec3 decode_rgb565(uint c) { return vec3(float(c & 31u) / 31.0, float((c >> 5) & 63u) / 63.0, float(c >> 11) / 31.0); }

@@ -1,24 +1,25 @@
 #version 450
-// Target 0: the normalized object-space entry (where the filter starts marching), w = +-(1 + the instance's
-// index in the frame's instance table), + for a front face, - for a back face (the eye is inside the proxy), so
-// the filter knows whose ray to march; target 1: the view-space (camera-relative) position, w = the object's id
-// (paper 4.2.2 step 2: "the second will be used to handle scenes with numerous objects"). Fragments outside the
-// instance's screen rectangle are dropped, and a fragment that survives the occlusion test marks its instance as
-// not hidden.
+// The proxy pre-pass (paper 4.2.2 step 2), drawn with both faces, no depth test, and MIN blending on target 0:
+//   target 0 (RG32F): x the linear depth of the nearest front face, y minus that of the farthest back face, so the
+//            filter marches only between where the pixel's ray first enters the proxy and where it last leaves it;
+//   target 1 (R32UI): 1 + the instance's index in the frame's instance table, so the filter knows whose ray to
+//            march (the instances of one layer have disjoint rectangles: one instance a pixel).
+// Fragments outside the instance's screen rectangle are dropped, and a fragment that survives the occlusion test
+// marks its instance as not hidden.
 //
 // Occlusion: instances are drawn nearest first, so the G-buffer already holds what lies in front. The proxy
-// encloses the instance's voxels, so where its nearest front face lies behind the G-buffer's depth every voxel
-// on that pixel's ray is hidden: the fragment is dropped and the filter starts no march there. Back faces
-// (an eye inside the proxy, or the near plane cutting it) are never dropped: voxels between the eye and the
-// back face may still be in front. The renderer culls back faces for instances the eye is far from.
-in vec3 v_normalized;
+// encloses the instance's voxels, so where a face lies behind the G-buffer's depth no voxel on that pixel's ray
+// beyond it can be seen: a front face there is dropped (the nearest front face behind it means every voxel is
+// hidden, and the filter starts no march), and so is a back face of an instance the eye is outside of. Back faces
+// of an instance the eye may be inside (it starts its rays at the near plane) are kept: voxels between the eye and
+// them may still be in front.
 in vec3 v_view;
 uniform bool occlusion_test;
 #include "pixel_ray.glsl"
 #include "instance_table.glsl"
 layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D gbuffer_position;  // w: linear depth, 0 where nothing
-layout(location = 0) out vec4 entry;
-layout(location = 1) out vec4 world;
+layout(location = 0) out vec2 span;
+layout(location = 1) out uint instance_plus_one;
 flat in int v_instance;
 // 1 for each instance of which a fragment survived (cleared each frame; read for FrameStats::instances_occluded).
 layout(std430, binding = BINDING_INSTANCE_SEEN) writeonly buffer InstanceSeen { uint instance_seen[]; };
@@ -29,12 +30,14 @@ void main() {
   // Two cells of the drawn level: a coarse level's cube may reach that far out of the proxy, which encloses the
   // finest level's voxels.
   float occlusion_margin = frame_instances[v_instance].camera_object.w;
-  float object_id = float(frame_instances[v_instance].ids.x);
-  if (occlusion_test && gl_FrontFacing) {
-    float drawn = texelFetch(gbuffer_position, ivec2(gl_FragCoord.xy), 0).w;
-    if (drawn > 0.0 && -v_view.z > drawn + occlusion_margin) discard;
+  bool trust_front = frame_instances[v_instance].ids.z != 0u;
+  float depth = -v_view.z;
+  if (occlusion_test && (gl_FrontFacing || trust_front)) {
+    float drawn = texelFetch(gbuffer_position, pixel, 0).w;
+    if (drawn > 0.0 && depth > drawn + occlusion_margin) discard;
   }
   instance_seen[v_instance] = 1u;
-  entry = vec4(v_normalized, (gl_FrontFacing ? 1.0 : -1.0) * float(v_instance + 1));
-  world = vec4(v_view, object_id);
+  const float kNone = uintBitsToFloat(0x7F800000u);
+  span = gl_FrontFacing ? vec2(depth, kNone) : vec2(kNone, -depth);
+  instance_plus_one = uint(v_instance + 1);
 }

@@ -4,7 +4,6 @@
 // (instance_base + gl_InstanceID).
 layout(location = 0) in vec3 position;
 uniform mat4 projection;
-out vec3 v_normalized;
 out vec3 v_view;
 #include "pixel_ray.glsl"
 #include "instance_table.glsl"
@@ -14,7 +13,6 @@ void main() {
   v_instance = instance_base + gl_InstanceID;
   mat4 model_view = frame_instances[v_instance].model_view;
   vec4 view = model_view * vec4(position, 1.0);
-  v_normalized = position;
   v_view = view.xyz;
   gl_Position = projection * view;
 }

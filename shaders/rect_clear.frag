@@ -1,11 +1,10 @@
 #version 450
-// The pre-pass targets' clear values inside a batched instance's rectangle (rect_clear.vert): no entry,
-// and the depth a clear of the pre-pass depth target writes.
-uniform float clear_depth;
-layout(location = 0) out vec4 entry;
-layout(location = 1) out vec4 world;
+// The pre-pass targets' clear values inside a layer's rectangles (rect_clear.vert): no face (+inf, +inf, which MIN
+// blending keeps until a face is drawn) and no instance.
+layout(location = 0) out vec2 span;
+layout(location = 1) out uint instance_plus_one;
 void main() {
-  entry = vec4(0.0);
-  world = vec4(0.0);
-  gl_FragDepth = clear_depth;
+  const float kNone = uintBitsToFloat(0x7F800000u);
+  span = vec2(kNone);
+  instance_plus_one = 0u;
 }

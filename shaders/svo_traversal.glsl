@@ -44,11 +44,12 @@ vec3 svo_plane_t(SvoRay ray, uvec3 b) {
 
 // origin, direction: normalized object space ([-1,1]^3 is the grid), direction not normalized. Returns
 // whether the ray, for t in [t_begin, t_end], enters an occupied cell of level `svo_level`; point_id is
-// that cell's index in lod_points[svo_level], t_hit the t where it enters it (t_begin for an origin
-// inside it), steps the loop iterations (the cost that the paper's Table 2 compares).
-bool svo_first_hit(vec3 origin, vec3 direction, float t_begin, float t_end, out uint point_id, out float t_hit,
-                   out uint steps) {
+// that cell's index in lod_points[svo_level], hit_cell the cell, t_hit the t where it enters it (t_begin for an
+// origin inside it), steps the loop iterations (the cost that the paper's Table 2 compares).
+bool svo_first_hit(vec3 origin, vec3 direction, float t_begin, float t_end, out uint point_id, out uvec3 hit_cell,
+                   out float t_hit, out uint steps) {
   point_id = 0xFFFFFFFFu;
+  hit_cell = uvec3(0u);
   t_hit = t_end;
   steps = 0u;
 
@@ -102,6 +103,7 @@ bool svo_first_hit(vec3 origin, vec3 direction, float t_begin, float t_end, out 
       uint index = parent.y + uint(bitCount(parent.x & (bit - 1u)));
       if (level == level_count) {  // the first occupied leaf on the ray: done
         point_id = index;
+        hit_cell = cell ^ (uvec3(mirrored) * ((1u << level) - 1u));
         t_hit = t_min;
         return true;
       }

@@ -42,8 +42,9 @@ void main() {
   visit_ray = i;
   TestRay r = rays[i];
   uint point_id, steps;
+  uvec3 cell;
   float t_hit;
   bool hit = svo_first_hit(r.origin_t_begin.xyz, r.direction_t_end.xyz, r.origin_t_begin.w, r.direction_t_end.w,
-                           point_id, t_hit, steps);
+                           point_id, cell, t_hit, steps);
   hits[i] = TestHit(hit ? 1u : 0u, point_id, t_hit, steps);
 }

@@ -1,10 +1,10 @@
 // Where this fragment's pixel ray meets a voxel, for the billboard and resolve passes. The billboard quad
 // covers the cube's projected extent; this trims it to the pixels whose ray crosses the cube, so neighbouring
 // billboards meet without gaps, and every mode covers exactly the pixels whose ray meets a visible cube.
-// The depth is where the ray crosses the voxel's surface element (the plane through the cell centre normal
-// to the voxel's normal), kept inside the cube: the surface passes through the cell near that plane, so the
-// depth is a fraction of a cell from the source surface, where the cube's front face is up to a diagonal
-// off. Needs pixel_ray.glsl, gbuffer_outputs.glsl and instance_table.glsl included first.
+// The depth is where the ray crosses the voxel's surface element (the plane normal to the voxel's normal, offset
+// from the cell centre by the point's surface offset), kept inside the cube: the surface passes through the cell
+// near that plane, so the depth is a fraction of a cell from the source surface, where the cube's front face is
+// up to a diagonal off. Needs pixel_ray.glsl, gbuffer_outputs.glsl and instance_table.glsl included first.
 
 #include "point_fetch.glsl"
 
@@ -36,7 +36,7 @@ bool write_voxel_surface(VoxelPoint p, vec3 origin, vec3 direction, VoxelPlaceme
   if (t.x > t.y || t.y < ray_t_near) return false;
   float t_enter = max(t.x, ray_t_near);
   // A ray parallel to the plane (denominator 0) gives +-inf or NaN; clamp sends it to the cube's faces.
-  float t_plane = dot(p.centre - origin, p.normal) / dot(direction, p.normal);
+  float t_plane = (dot(p.centre - origin, p.normal) + p.offset) / dot(direction, p.normal);
   float t_surface = isnan(t_plane) ? t_enter : clamp(t_plane, t_enter, t.y);
   vec3 surface = origin + direction * t_surface;
   vec4 view = placement.model_view * vec4(surface, 1.0);

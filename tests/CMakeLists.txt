@@ -20,7 +20,7 @@ vxp_add_test(formats_tests LABEL formats
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
-          runtime/frame_plan_test.cpp
+          runtime/frame_plan_test.cpp runtime/sparse_commit_plan_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/heap_settings_test.cpp LIBS vxp_inspect vxp_tool_common)

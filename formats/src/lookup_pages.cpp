@@ -202,13 +202,17 @@ const PageEntry* LookupPages::find(std::array<std::uint32_t, 3> page) const {
   return &entries_[static_cast<std::size_t>(it - keys_.begin())];
 }
 
-std::vector<std::uint32_t> LookupPages::read_page(const PageEntry& e) const {
+std::vector<std::uint64_t> LookupPages::read_page_codes(const PageEntry& e) const {
   const std::string where = reader_.where(*pages_section_) + ": " + page_name(e.page);
   auto stored = reader_.stored_range(*pages_section_, e.offset, e.stored_size);
   if (checksum(stored) != e.checksum) throw Error(ErrorKind::bad_input, where + ": checksum mismatch (corrupted)");
   const auto raw = decode(static_cast<pkg::Codec>(e.codec), stored, e.raw_size, where);
-  const auto codes = decode_occupancy({reinterpret_cast<const std::uint8_t*>(raw.data()), raw.size()}, page_bits_,
-                                      e.point_count, where);
+  return decode_occupancy({reinterpret_cast<const std::uint8_t*>(raw.data()), raw.size()}, page_bits_, e.point_count,
+                          where);
+}
+
+std::vector<std::uint32_t> LookupPages::read_page(const PageEntry& e) const {
+  const auto codes = read_page_codes(e);
   std::vector<std::uint32_t> cells(std::size_t(header_.page_size[0]) * header_.page_size[1] * header_.page_size[2],
                                    kEmptyCell);
   // The k-th occupied cell in Morton order holds the k-th point of the page's run.

@@ -17,6 +17,10 @@ namespace vxp {
 
 namespace {
 
+// How far a proxy may reach beyond its instance's grid box, in radii of the grid's bounding sphere: it encloses the
+// voxels with a margin of a few proxy cells (enclosing_proxy.h), well inside a quarter radius.
+constexpr double kProxyReach = 1.25;
+
 // The pixels [x0, y0) .. [x1, y1) that the box [-1,1]^3 of the object can cover: the bounding rectangle of
 // its projected corners, a pixel wider, or the whole viewport when the box reaches behind the eye.
 glm::ivec4 screen_rect(const ObjectMatrices& m, int width, int height) {
@@ -98,8 +102,7 @@ std::vector<PlannedInstance> drawn_instances(const Scene& scene, const Camera& c
     }
     const double to_grid = glm::length(grid.centre - camera.eye);
     p.distance = std::max(to_grid - grid.radius, 0.0);
-    // The proxy may reach a little outside the grid box (it encloses voxels with a margin): a quarter radius.
-    p.back_faces = to_grid - 1.25 * grid.radius <= plan.depth.near_plane;
+    p.back_faces = to_grid - kProxyReach * grid.radius <= plan.depth.near_plane;
     p.mirrored = glm::determinant(glm::dmat3(instance.model())) < 0;
     p.level = choose_level(instance, camera, settings);
     if (streamer) {
@@ -236,7 +239,11 @@ FramePlan plan_frame(const Scene& scene, const Camera& camera, const RenderSetti
   // One depth range for the whole scene, so voxels and triangles share one depth buffer.
   std::optional<Sphere> bounds;
   auto include = [&](const Sphere& s) { bounds = bounds ? enclose(*bounds, s) : s; };
-  for (const VoxelInstance& v : scene.voxels) include(v.grid_bounds());
+  // The depth range encloses every proxy, so that only an eye near or inside one makes its back faces count.
+  for (const VoxelInstance& v : scene.voxels) {
+    const Sphere grid = v.grid_bounds();
+    include({grid.centre, kProxyReach * grid.radius});
+  }
   for (const MeshObject* m : scene.meshes) include(m->bounds());
   plan.depth = depth_range_for(camera, bounds.value_or(Sphere{}));
   plan.view = object_matrices(camera, plan.depth, aspect, glm::dmat4(1));

@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 
+#include "gpu_contracts.h"
 #include "vxp/formats/codec.h"
 #include "vxp/formats/error.h"
 #include "vxp/runtime/gl_check.h"
@@ -97,18 +98,16 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   smoothed = make_texture(GL_RGBA16F, w, h);
   depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
   colour = make_texture(GL_RGBA8, w, h);
-  entry = make_texture(GL_RGBA32F, w, h);
-  world = make_texture(GL_RGBA32F, w, h);
-  prepass_depth = make_texture(GL_DEPTH_COMPONENT32F, w, h);
+  proxy_span = make_texture(GL_RG32F, w, h);
+  proxy_instance = make_texture(GL_R32UI, w, h);
   gbuffer_fbo = make_framebuffer({albedo, position, normal, object}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
   smooth_fbo = make_framebuffer({smoothed}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
   shade_fbo = make_framebuffer({colour}, 0, 0);
-  prepass_fbo = make_framebuffer({entry, world}, prepass_depth, GL_DEPTH_ATTACHMENT);
+  prepass_fbo = make_framebuffer({proxy_span, proxy_instance}, 0, 0);
   const std::uint64_t pixels = std::uint64_t(w) * h;
-  ssbvb = make_buffer(pixels * 4, GL_DYNAMIC_STORAGE_BIT);
-  slot_instances = make_buffer(pixels * 4, 0);
-  filled_pairs = make_buffer(pixels * 8, 0);
-  march_stats = make_buffer(16, GL_DYNAMIC_STORAGE_BIT);
+  ssbvb = make_buffer(pixels * SLOT_BYTES, GL_DYNAMIC_STORAGE_BIT);
+  filled_pixels = make_buffer(pixels * 4, 0);
+  march_stats = make_buffer(MARCH_STATS_BYTES, GL_DYNAMIC_STORAGE_BIT);
   billboard_stats = make_buffer(4, GL_DYNAMIC_STORAGE_BIT);
   // Per-frame buffers: refilled with glNamedBufferData, so not immutable storage.
   instances = make_buffer(0, 0);
@@ -120,13 +119,12 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
 }
 
 FrameTargets::~FrameTargets() {
-  const GLuint textures[] = {albedo,        position, normal, object, smoothed,
-                             depth_stencil, colour,   entry,  world,  prepass_depth};
+  const GLuint textures[] = {albedo,        position, normal,     object,        smoothed,
+                             depth_stencil, colour,   proxy_span, proxy_instance};
   glDeleteTextures(std::size(textures), textures);
   const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
   glDeleteFramebuffers(std::size(fbos), fbos);
-  const GLuint buffers[] = {ssbvb,     slot_instances, filled_pairs, march_stats, billboard_stats,
-                            instances, instance_seen,  tiles,        draws};
+  const GLuint buffers[] = {ssbvb, filled_pixels, march_stats, billboard_stats, instances, instance_seen, tiles, draws};
   glDeleteBuffers(std::size(buffers), buffers);
   glDeleteVertexArrays(1, &empty_vertex_array);
 }
@@ -137,8 +135,9 @@ void FrameTargets::fill(unsigned buffer, const void* data, std::size_t bytes) {
 }
 
 std::uint64_t FrameTargets::bytes() const {
-  // 8+16+8+4+8+8+4+16+16+4 bytes of targets a pixel; the slot, its instance and a filled pair (4+4+8).
-  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 16 + 16 + 4 + 4 + 4 + 8) + appended.bytes();
+  // 8+16+8+4+8+8+4 bytes of G-buffer, smoothing and colour targets a pixel, 8+4 of pre-pass targets, a slot and a
+  // filled-list entry.
+  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 8 + 4 + SLOT_BYTES + 4) + appended.bytes();
 }
 
 FrameImages FrameTargets::read() const {

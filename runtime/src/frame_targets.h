@@ -41,12 +41,13 @@ struct FrameTargets {
   int width, height;
   // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id; depth-stencil.
   unsigned albedo, position, normal, object, depth_stencil;
-  unsigned smoothed, colour;             // the smoothing and shading passes' outputs
-  unsigned entry, world, prepass_depth;  // the proxy pre-pass targets
+  unsigned smoothed, colour;  // the smoothing and shading passes' outputs
+  // The proxy pre-pass targets: the span of the proxy on each pixel's ray (nearest front face, farthest back
+  // face), and the instance whose proxy it is.
+  unsigned proxy_span, proxy_instance;
   unsigned gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
-  unsigned ssbvb;                                   // a point id per pixel
-  unsigned slot_instances;                          // the instance of each slot's point
-  unsigned filled_pairs;                            // (instance, point) per filled slot
+  unsigned ssbvb;                                   // a slot per pixel (shaders/ssbvb_slot.glsl)
+  unsigned filled_pixels;                           // per voxel found, the pixel of the first slot that holds it
   unsigned march_stats, billboard_stats;            // counters (FrameStats)
   unsigned instances, instance_seen, tiles, draws;  // per frame: instance table, pre-pass survivors, filter tiles,
                                                     // indirect draws

@@ -35,7 +35,7 @@ static_assert(sizeof(DrawCommand) == DRAW_COMMAND_BYTES);
 
 // shaders/march_stats.glsl MarchStats.
 struct MarchStats {
-  std::uint32_t filled, steps_sum_lo, steps_sum_hi, steps_max;
+  std::uint32_t filled, marched, steps_sum_lo, steps_sum_hi, steps_max, reserved[3];
 };
 static_assert(sizeof(MarchStats) == MARCH_STATS_BYTES);
 

@@ -18,9 +18,7 @@ constexpr std::size_t kMaxDecoding = 2;
 constexpr std::size_t kUnitsPerJob = 512;
 
 // What a decoded level's points will take on the GPU, planned before they are uploaded.
-std::uint64_t planned_points_bytes(const DecodedPoints& points) {
-  return std::max<std::uint64_t>(points.records.size() * sizeof(PointRecord), 20);
-}
+std::uint64_t planned_points_bytes(const DecodedPoints& points) { return GpuPointCloud::planned_gpu_bytes(points); }
 
 }  // namespace
 
@@ -57,7 +55,7 @@ std::vector<LevelStreamer::Decoded> LevelStreamer::decode(const PackageReader& r
   for (std::size_t i = 0; i < units.size(); ++i) {
     const auto [object, level, page] = units[i];
     if (page == kWholeLevel) {
-      decoded[i].points = decode_points(reader, level);
+      decoded[i].points = decode_points(reader, level, !lookups);  // the points mode draws points by their cells
       if (lookups) decoded[i].directory = decode_lookup_directory(reader, level);
       continue;
     }
@@ -66,7 +64,8 @@ std::vector<LevelStreamer::Decoded> LevelStreamer::decode(const PackageReader& r
       it = directories
                .emplace(std::piecewise_construct, std::forward_as_tuple(level), std::forward_as_tuple(reader, level))
                .first;
-    decoded[i].cells = it->second.read_page(it->second.entries().at(page));
+    const PageEntry& entry = it->second.entries().at(page);
+    decoded[i].page = decode_page(it->second.header(), entry, it->second.read_page_codes(entry));
   }
   return decoded;
 }
@@ -97,12 +96,12 @@ std::vector<LevelStreamer::ReachedPage> LevelStreamer::reached_pages(const Level
   return pages;
 }
 
-std::uint64_t LevelStreamer::planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages) {
-  return level.points_bytes + (lookups_ ? GpuLookupTable::planned_gpu_bytes(directory(key), pages) : 0);
+std::uint64_t LevelStreamer::planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages_bytes) {
+  return level.points_bytes + (lookups_ ? GpuLookupTable::base_gpu_bytes(directory(key)) + pages_bytes : 0);
 }
 
 void LevelStreamer::set_planned_bytes(const LevelKey& key, Level& level) {
-  const std::uint64_t bytes = planned_bytes(key, level, level.pages_resident);
+  const std::uint64_t bytes = planned_bytes(key, level, level.pages_bytes);
   resident_bytes_ = resident_bytes_ - level.bytes + bytes;
   level.bytes = bytes;
 }
@@ -120,7 +119,11 @@ void LevelStreamer::upload_level(const LevelKey& key, Decoded& decoded, bool pin
     level.table = table.get();
     level.pages.assign(decoded.directory.entries.size(), Page{});
     if (pinned) {
-      for (Page& page : level.pages) page.resident = true;
+      for (std::size_t e = 0; e < level.pages.size(); ++e) {
+        level.pages[e].resident = true;
+        level.pages[e].bytes = GpuLookupTable::page_gpu_bytes(decoded.directory, decoded.directory.pages[e]);
+        level.pages_bytes += level.pages[e].bytes;
+      }
       level.pages_resident = level.pages.size();
     }
     level.bytes += table->gpu_bytes();
@@ -135,10 +138,14 @@ void LevelStreamer::upload_level(const LevelKey& key, Decoded& decoded, bool pin
 
 void LevelStreamer::load_now(const LevelKey& key) {
   Decoded decoded;
-  decoded.points = decode_points(key.first->reader(), key.second);
-  if (lookups_) decoded.directory = decode_lookup(key.first->reader(), key.second);
-  const std::uint64_t bytes =
-      planned_points_bytes(decoded.points) + (lookups_ ? GpuLookupTable::planned_gpu_bytes(decoded.directory) : 0);
+  decoded.points = decode_points(key.first->reader(), key.second, !lookups_);
+  std::uint64_t bytes = planned_points_bytes(decoded.points);
+  if (lookups_) {
+    decoded.directory = decode_lookup(key.first->reader(), key.second);
+    bytes += GpuLookupTable::base_gpu_bytes(decoded.directory);
+    for (const DecodedPage& page : decoded.directory.pages)
+      bytes += GpuLookupTable::page_gpu_bytes(decoded.directory, page);
+  }
   if (!make_room(bytes, Priority{0, -1.0, false}, true))  // before all that any instance wants
     throw Error(ErrorKind::usage, "a GPU budget of " + std::to_string(budget_ >> 20) +
                                       " MB: " + key.first->reader().path().string() + ": its coarsest level (" +
@@ -201,6 +208,7 @@ bool LevelStreamer::make_room(std::uint64_t bytes, const Priority& need, bool ke
     Level& level = victim_level->second;
     level.pages[victim_page].resident = false;
     --level.pages_resident;
+    level.pages_bytes -= level.pages[victim_page].bytes;
     level.evict.push_back(victim_page);
     set_planned_bytes(victim_level->first, level);
     ++frame_stats_.pages_evicted;
@@ -211,11 +219,11 @@ bool LevelStreamer::make_room(std::uint64_t bytes, const Priority& need, bool ke
 void LevelStreamer::apply_page_changes() {
   for (auto& [key, level] : levels_) {
     if (level.evict.empty() && level.upload.empty()) continue;
-    level.table->update_pages(level.evict, level.upload, level.upload_cells);
+    level.table->update_pages(level.evict, level.upload, level.upload_pages);
     level.evict.clear();
     level.upload.clear();
-    level.upload_cells.clear();
-    level.upload_cells.shrink_to_fit();
+    level.upload_pages.clear();
+    level.upload_pages.shrink_to_fit();
     // The paged back end allocates what was planned; the sparse one rounds to the driver's pages.
     const std::uint64_t bytes = level.points_bytes + level.table->gpu_bytes();
     resident_bytes_ = resident_bytes_ - level.bytes + bytes;
@@ -347,8 +355,8 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
         done.push_back(it->first);
         continue;
       }
-      const std::uint64_t bytes = planned_points_bytes(r.ready->points) +
-                                  (lookups_ ? GpuLookupTable::planned_gpu_bytes(r.ready->directory, 0) : 0);
+      const std::uint64_t bytes =
+          planned_points_bytes(r.ready->points) + (lookups_ ? GpuLookupTable::base_gpu_bytes(r.ready->directory) : 0);
       if (frame_stats_.bytes_uploaded > 0 && frame_stats_.bytes_uploaded + bytes > upload_per_frame_) break;
       if (!make_room(bytes, r.priority, false)) continue;
       upload_level(key, *r.ready, false);
@@ -360,15 +368,14 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
       done.push_back(it->first);
       continue;
     }
-    // A page sends its cells (its occupancy bits are 1/32 of that more). What it adds to the memory held
-    // depends on how many pages the level holds (the pool is a box of bricks): computed again after each
-    // eviction, which may take pages of this level or, when none is resident, the level.
-    const std::uint64_t sent = r.ready->cells.size() * sizeof(std::uint32_t);
+    // A page sends its record and blocks, and adds as much to the memory held (the paged pool is sized to what is
+    // resident). Making room may take pages of this level or, when none is resident, the level.
+    const std::uint64_t sent = GpuLookupTable::page_gpu_bytes(directory(key), r.ready->page);
     if (frame_stats_.bytes_uploaded > 0 && frame_stats_.bytes_uploaded + sent > upload_per_frame_) break;
     bool fits = false;
     while (level != levels_.end()) {
       const std::uint64_t bytes =
-          planned_bytes(key, level->second, level->second.pages_resident + 1) - level->second.bytes;
+          planned_bytes(key, level->second, level->second.pages_bytes + sent) - level->second.bytes;
       if (resident_bytes_ + bytes <= budget_) {
         fits = true;
         break;
@@ -381,9 +388,11 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
     Page& page = target.pages[e];
     page.resident = true;
     page.uploaded_in = frame_;
+    page.bytes = sent;
     ++target.pages_resident;
+    target.pages_bytes += sent;
     target.upload.push_back(e);
-    target.upload_cells.insert(target.upload_cells.end(), r.ready->cells.begin(), r.ready->cells.end());
+    target.upload_pages.push_back(std::move(r.ready->page));
     set_planned_bytes(key, target);
     frame_stats_.bytes_uploaded += sent;
     ++frame_stats_.pages_uploaded;
@@ -400,6 +409,7 @@ void LevelStreamer::end_frame(StreamingStats& stats) {
     Level& level = levels_.at(key);
     level.pages[e].resident = false;
     --level.pages_resident;
+    level.pages_bytes -= level.pages[e].bytes;
     level.evict.push_back(e);
     --frame_stats_.pages_uploaded;
     apply_page_changes();

@@ -118,8 +118,9 @@ void read_counters(const FrameContext& frame) {
   glGetNamedBufferSubData(frame.targets.march_stats, 0, sizeof march, &march);
   glGetNamedBufferSubData(frame.targets.billboard_stats, 0, 4, &billboards);
   stats.slots_filled = march.filled;
+  stats.marched_pixels = march.marched;
   const std::uint64_t steps = march.steps_sum_lo | (std::uint64_t(march.steps_sum_hi) << 32);
-  stats.mean_steps = march.filled ? double(steps) / march.filled : 0;
+  stats.mean_steps = march.marched ? double(steps) / march.marched : 0;
   stats.max_steps = march.steps_max;
   stats.billboards = billboards;
   // Instances of which no pre-pass fragment survived the occlusion test.

@@ -133,16 +133,20 @@ const GpuProxy& VoxelObject::proxy() {
   return *proxy_;
 }
 
-const GpuPointCloud& VoxelObject::points(std::uint32_t level) {
+const GpuPointCloud& VoxelObject::points(std::uint32_t level, bool with_cells) {
   auto& slot = points_[level];
-  if (!slot) slot = std::make_unique<GpuPointCloud>(reader_, level);
+  if (!slot || (with_cells && !slot->has_cells())) slot = std::make_unique<GpuPointCloud>(reader_, level, with_cells);
   return *slot;
 }
 
 const GpuLookupTable& VoxelObject::lookup(std::uint32_t level, LookupBackend backend) {
-  auto& slot = lookups_[{level, backend}];
+  auto& slot = lookups_[{level, resolved_backend(backend)}];
   if (!slot) slot = std::make_unique<GpuLookupTable>(reader_, level, backend);
   return *slot;
+}
+
+bool VoxelObject::has_lookup(std::uint32_t level, LookupBackend backend) const {
+  return lookups_.count({level, resolved_backend(backend)}) != 0;
 }
 
 const GpuSvo& VoxelObject::svo(std::uint32_t level) {
@@ -158,7 +162,7 @@ void VoxelObject::install_points(std::uint32_t level, std::unique_ptr<GpuPointCl
 }
 
 void VoxelObject::install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table) {
-  lookups_[{level, backend}] = std::move(table);
+  lookups_[{level, resolved_backend(backend)}] = std::move(table);
 }
 
 void VoxelObject::evict_level(std::uint32_t level) {

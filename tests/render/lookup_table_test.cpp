@@ -1,12 +1,16 @@
-// The lookup table on the GPU against the package's pages read on the CPU (formats/LookupPages).
+// The lookup table on the GPU, read through lookup.glsl's lookup() (GpuLookupTable::read_cells), against the
+// package's pages read on the CPU (formats/LookupPages::read_page: a table of ids per page, rebuilt independently).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <random>
+#include <set>
 
 #include "render_support.h"
 #include "tests/voxelize/analytic_meshes.h"
 #include "vxp/formats/error.h"
+#include "vxp/formats/lod_points.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/runtime/gl_context.h"
@@ -16,169 +20,193 @@ using namespace vxp;
 
 namespace {
 
+using Cell = std::array<std::uint32_t, 3>;
+
 // A torus at level 8 (radii 1 and 0.3): its levels 7 and 8 store hundreds of pages.
 std::filesystem::path torus_package() { return test::converted_package("torus", test::torus(1.0, 0.3, 96, 32), 8); }
 
-std::size_t cells_per_page(const DecodedLookup& decoded) {
-  const auto& size = decoded.header.page_size;
-  return std::size_t(size[0]) * size[1] * size[2];
+// The ids the package says `cells` hold (EMPTY where no page is stored), from LookupPages::read_page.
+std::vector<std::uint32_t> package_ids(const LookupPages& pages, const std::vector<Cell>& cells) {
+  const auto& h = pages.header();
+  std::map<const PageEntry*, std::vector<std::uint32_t>> tables;  // each page read once
+  std::vector<std::uint32_t> ids;
+  for (const Cell& c : cells) {
+    const PageEntry* entry = pages.find({c[0] / h.page_size[0], c[1] / h.page_size[1], c[2] / h.page_size[2]});
+    if (!entry) {
+      ids.push_back(kEmptyCell);
+      continue;
+    }
+    auto it = tables.find(entry);
+    if (it == tables.end()) it = tables.emplace(entry, pages.read_page(*entry)).first;
+    ids.push_back(it->second[((c[2] % h.page_size[2]) * h.page_size[1] + c[1] % h.page_size[1]) * h.page_size[0] +
+                             c[0] % h.page_size[0]]);
+  }
+  return ids;
 }
 
-// The cells of `entries`, in that order, as update_pages takes them.
-std::vector<std::uint32_t> cells_of(const DecodedLookup& decoded, const std::vector<std::uint32_t>& entries) {
-  const std::size_t n = cells_per_page(decoded);
-  std::vector<std::uint32_t> cells;
-  for (std::uint32_t e : entries)
-    cells.insert(cells.end(), decoded.cells.begin() + e * n, decoded.cells.begin() + (e + 1) * n);
+// Every cell of page `e`.
+std::vector<Cell> cells_of_page(const LookupPages& pages, std::size_t e) {
+  const auto& h = pages.header();
+  const auto& p = pages.entries()[e].page;
+  std::vector<Cell> cells;
+  for (std::uint32_t z = 0; z < h.page_size[2]; ++z)
+    for (std::uint32_t y = 0; y < h.page_size[1]; ++y)
+      for (std::uint32_t x = 0; x < h.page_size[0]; ++x)
+        cells.push_back({p[0] * h.page_size[0] + x, p[1] * h.page_size[1] + y, p[2] * h.page_size[2] + z});
   return cells;
 }
 
-// Every page of `decoded` through `table`: a resident page reads back its first occupied cell and one cell
-// picked at random exactly, a page not resident reads EMPTY there.
-void expect_pages(const GpuLookupTable& table, const DecodedLookup& decoded, std::mt19937& random) {
-  const auto& h = decoded.header;
-  const std::size_t n = cells_per_page(decoded);
-  std::uniform_int_distribution<std::size_t> any_cell(0, n - 1);
-  for (std::uint32_t e = 0; e < decoded.entries.size(); ++e) {
-    const std::uint32_t* cells = decoded.cells.data() + e * n;
-    const std::size_t first = std::find_if(cells, cells + n, [](auto c) { return c != kEmptyCell; }) - cells;
-    for (std::size_t c : {first, any_cell(random)}) {
-      const std::uint32_t x = c % h.page_size[0], y = (c / h.page_size[0]) % h.page_size[1],
-                          z = c / (std::size_t(h.page_size[0]) * h.page_size[1]);
-      const auto& p = decoded.entries[e].page;
-      ASSERT_EQ(table.read_cell(p[0] * h.page_size[0] + x, p[1] * h.page_size[1] + y, p[2] * h.page_size[2] + z),
-                table.page_resident(e) ? cells[c] : kEmptyCell)
-          << "page " << e << (table.page_resident(e) ? " (resident)" : " (not resident)") << ", cell " << c;
-    }
+// Every page through `table`: a resident page reads back as the package says at all its occupied cells and two
+// cells at random, a page not resident reads EMPTY there.
+void expect_pages(const GpuLookupTable& table, const LookupPages& pages, std::mt19937& random) {
+  const auto& h = pages.header();
+  std::uniform_int_distribution<std::uint32_t> offset(0, h.page_size[0] * h.page_size[1] * h.page_size[2] - 1);
+  std::vector<Cell> cells;
+  std::vector<std::uint32_t> expected;
+  for (std::uint32_t e = 0; e < pages.entries().size(); ++e) {
+    const auto all = cells_of_page(pages, e);
+    const auto ids = package_ids(pages, all);
+    for (std::size_t c = 0; c < all.size(); ++c)
+      if (ids[c] != kEmptyCell || c == offset(random) || c == offset(random)) {
+        cells.push_back(all[c]);
+        expected.push_back(table.page_resident(e) ? ids[c] : kEmptyCell);
+      }
   }
+  const auto got = table.read_cells(cells);
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (got[i] != expected[i] && ++wrong <= 5)
+      ADD_FAILURE() << "cell " << cells[i][0] << "," << cells[i][1] << "," << cells[i][2] << ": " << got[i] << " where "
+                    << expected[i] << " was expected";
+  EXPECT_EQ(wrong, 0u);
+}
+
+// The decoded pages of `entries`, in that order, as update_pages takes them.
+std::vector<DecodedPage> pages_of(const DecodedLookup& decoded, const std::vector<std::uint32_t>& entries) {
+  std::vector<DecodedPage> pages;
+  for (std::uint32_t e : entries) pages.push_back(decoded.pages[e]);
+  return pages;
+}
+
+// What the paged table should hold with `entries` resident.
+std::uint64_t planned(const DecodedLookup& decoded, const std::vector<std::uint32_t>& entries) {
+  std::uint64_t bytes = GpuLookupTable::base_gpu_bytes(decoded);
+  for (std::uint32_t e : entries) bytes += GpuLookupTable::page_gpu_bytes(decoded, decoded.pages[e]);
+  return bytes;
 }
 
 }  // namespace
 
+// Every occupied cell of every page, and cells anywhere at random (EMPTY for pages not stored), read through the
+// GPU's lookup() exactly as the package's own page tables say; the memory follows the voxels: the blocks resident
+// are the non-empty 4^3 blocks of the level.
 TEST(GpuLookupTable, PagedTableHoldsEveryStoredCellAndNothingElse) {
   const auto package = torus_package();
   GlContext context;
   const PackageReader reader(package);
-  for (std::uint32_t level : {3u, 6u}) {
+  for (std::uint32_t level : {3u, 6u, 8u}) {
     const LookupPages pages(reader, level);
     const GpuLookupTable table(reader, level, LookupBackend::paged);
     EXPECT_EQ(table.backend(), LookupBackend::paged);
     EXPECT_EQ(table.pages_resident(), pages.entries().size());
-    const auto& h = pages.header();
-    // Every cell of two stored pages, exactly.
-    for (std::size_t e : {std::size_t(0), pages.entries().size() - 1}) {
-      const auto& entry = pages.entries()[e];
-      const auto cells = pages.read_page(entry);
-      for (std::uint32_t z = 0; z < h.page_size[2]; ++z)
-        for (std::uint32_t y = 0; y < h.page_size[1]; ++y)
-          for (std::uint32_t x = 0; x < h.page_size[0]; ++x)
-            ASSERT_EQ(table.read_cell(entry.page[0] * h.page_size[0] + x, entry.page[1] * h.page_size[1] + y,
-                                      entry.page[2] * h.page_size[2] + z),
-                      cells[(std::size_t(z) * h.page_size[1] + y) * h.page_size[0] + x]);
-    }
-    // Random cells anywhere: the GPU says what the CPU pages say (EMPTY for pages not stored).
     std::mt19937 random(level);
+    expect_pages(table, pages, random);
+    const auto& h = pages.header();
     std::uniform_int_distribution<std::uint32_t> coordinate(0, h.grid_cells - 1);
-    for (int i = 0; i < 300; ++i) {
-      const std::uint32_t c[3] = {coordinate(random), coordinate(random), coordinate(random)};
-      const PageEntry* entry = pages.find({c[0] / h.page_size[0], c[1] / h.page_size[1], c[2] / h.page_size[2]});
-      std::uint32_t expected = kEmptyCell;
-      if (entry) {
-        const auto cells = pages.read_page(*entry);
-        expected = cells[((c[2] % h.page_size[2]) * h.page_size[1] + c[1] % h.page_size[1]) * h.page_size[0] +
-                         c[0] % h.page_size[0]];
+    std::vector<Cell> cells;
+    for (int i = 0; i < 2000; ++i) cells.push_back({coordinate(random), coordinate(random), coordinate(random)});
+    EXPECT_EQ(table.read_cells(cells), package_ids(pages, cells));
+    // Outside the grid: empty.
+    EXPECT_EQ(table.read_cell(h.grid_cells, 0, 0), kEmptyCell);
+    // Blocks: the distinct 4^3 blocks of the level's cells.
+    std::set<std::array<std::uint32_t, 3>> blocks;
+    for (std::size_t e = 0; e < pages.entries().size(); ++e)
+      for (const std::uint64_t code : pages.read_page_codes(pages.entries()[e])) {
+        const auto p = pages.entries()[e].page;
+        const glm::u32vec3 local = morton_decode(code);
+        blocks.insert({(p[0] * h.page_size[0] + local.x) / 4, (p[1] * h.page_size[1] + local.y) / 4,
+                       (p[2] * h.page_size[2] + local.z) / 4});
       }
-      ASSERT_EQ(table.read_cell(c[0], c[1], c[2]), expected);
-    }
+    EXPECT_EQ(table.blocks_resident(), blocks.size()) << "level " << level;
   }
 }
 
 // A streamed table (LevelStreamer): pages uploaded and evicted in batches; after each batch the resident pages
-// read back exactly wherever the pool has moved them, the others read as empty, and the table holds the bytes
-// planned for that many pages.
+// read back exactly wherever the pool has put them, the others read as empty, and the table holds the bytes
+// planned for exactly those pages.
 TEST(GpuLookupTable, StreamedPagesComeAndGoAndTheResidentOnesStayExact) {
   const auto package = torus_package();
   GlContext context;
   const PackageReader reader(package);
+  const LookupPages pages(reader, 7);
   const DecodedLookup decoded = decode_lookup(reader, 7);
   const std::uint32_t count = static_cast<std::uint32_t>(decoded.entries.size());
   ASSERT_GT(count, 40u);
   const auto table = GpuLookupTable::without_pages(decoded, LookupBackend::paged);
   EXPECT_EQ(table->page_count(), count);
   EXPECT_EQ(table->pages_resident(), 0u);
-  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, 0));
+  EXPECT_EQ(table->gpu_bytes(), planned(decoded, {}));
   std::mt19937 random(7);
-  expect_pages(*table, decoded, random);
+  expect_pages(*table, pages, random);
 
   std::vector<std::uint32_t> odd, quarter, even;
   for (std::uint32_t e = 0; e < count; ++e) (e % 2 ? odd : even).push_back(e);
   for (std::uint32_t e = 1; e < count; e += 4) quarter.push_back(e);
   even.resize(even.size() / 2);
 
-  table->update_pages({}, odd, cells_of(decoded, odd));
+  table->update_pages({}, odd, pages_of(decoded, odd));
   EXPECT_EQ(table->pages_resident(), odd.size());
-  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, odd.size()));
-  expect_pages(*table, decoded, random);
+  EXPECT_EQ(table->gpu_bytes(), planned(decoded, odd));
+  expect_pages(*table, pages, random);
 
-  // Evict a quarter and upload half the even pages in one batch: the pool repacks around the holes.
-  table->update_pages(quarter, even, cells_of(decoded, even));
-  const std::uint64_t resident = odd.size() - quarter.size() + even.size();
-  EXPECT_EQ(table->pages_resident(), resident);
-  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
+  // Evict a quarter and upload half the even pages in one batch: the new pages take the freed slots.
+  table->update_pages(quarter, even, pages_of(decoded, even));
+  std::vector<std::uint32_t> resident;
   for (std::uint32_t e = 0; e < count; ++e)
-    EXPECT_EQ(table->page_resident(e), (e % 2 == 1 && e % 4 != 1) || (e % 2 == 0 && e / 2 < even.size())) << e;
-  expect_pages(*table, decoded, random);
+    if ((e % 2 == 1 && e % 4 != 1) || (e % 2 == 0 && e / 2 < even.size())) resident.push_back(e);
+  EXPECT_EQ(table->pages_resident(), resident.size());
+  EXPECT_EQ(table->gpu_bytes(), planned(decoded, resident));
+  for (std::uint32_t e = 0; e < count; ++e)
+    EXPECT_EQ(table->page_resident(e), std::find(resident.begin(), resident.end(), e) != resident.end()) << e;
+  expect_pages(*table, pages, random);
 
-  // Pages already resident (upload) or not (evict) are skipped; a page past the directory or cells of the wrong
-  // size are usage errors that change nothing.
-  table->update_pages(quarter, odd, cells_of(decoded, odd));
-  EXPECT_EQ(table->pages_resident(), resident + quarter.size());
-  EXPECT_THROW(table->update_pages({}, std::vector<std::uint32_t>{count}, cells_of(decoded, {0})), Error);
+  // Pages already resident (upload) or not (evict) are skipped; a page past the directory or a count of decoded
+  // pages that does not match are usage errors that change nothing.
+  table->update_pages(quarter, odd, pages_of(decoded, odd));
+  EXPECT_EQ(table->pages_resident(), resident.size() + quarter.size());
+  EXPECT_THROW(table->update_pages({}, std::vector<std::uint32_t>{count}, pages_of(decoded, {0})), Error);
   EXPECT_THROW(table->update_pages({}, std::vector<std::uint32_t>{0}, {}), Error);
-  EXPECT_EQ(table->pages_resident(), resident + quarter.size());
-  expect_pages(*table, decoded, random);
+  EXPECT_EQ(table->pages_resident(), resident.size() + quarter.size());
+  expect_pages(*table, pages, random);
 
-  // A whole level uploaded at once holds what the planner says.
-  EXPECT_EQ(GpuLookupTable(decoded, LookupBackend::paged).gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded));
+  // Everything out, then everything in at once: the same bytes as a table uploaded whole.
+  std::vector<std::uint32_t> all(count);
+  for (std::uint32_t e = 0; e < count; ++e) all[e] = e;
+  table->update_pages(all, {}, {});
+  EXPECT_EQ(table->gpu_bytes(), planned(decoded, {}));
+  expect_pages(*table, pages, random);
+  table->update_pages({}, all, pages_of(decoded, all));
+  EXPECT_EQ(table->gpu_bytes(), GpuLookupTable(decoded, LookupBackend::paged).gpu_bytes());
+  EXPECT_EQ(table->gpu_bytes(), planned(decoded, all));
+  expect_pages(*table, pages, random);
 }
 
-// The three ways a batch can leave the pool of a level with hundreds of pages: the same box (no copy), more
-// rows of the same width (one block copy, slots kept) and a box of another shape (each page moved).
-TEST(GpuLookupTable, StreamedPagesStayExactWhetherThePoolKeepsGrowsOrReshapesItsBox) {
-  const auto package = torus_package();
-  GlContext context;
-  const PackageReader reader(package);
-  const DecodedLookup decoded = decode_lookup(reader, 8);
-  const std::uint32_t count = static_cast<std::uint32_t>(decoded.entries.size());
-  ASSERT_GT(count, 340u) << "enough pages for rows of 128 bricks";
-  const auto table = GpuLookupTable::without_pages(decoded, LookupBackend::paged);
-  std::mt19937 random(8);
-  std::vector<std::uint32_t> order(count);
-  for (std::uint32_t e = 0; e < count; ++e) order[e] = e;
-  std::shuffle(order.begin(), order.end(), random);
-  auto batch = [&](std::size_t from, std::size_t to) {
-    std::vector<std::uint32_t> entries(order.begin() + from, order.begin() + to);
-    return std::make_pair(entries, cells_of(decoded, entries));
-  };
-  std::size_t resident = 0;
-  // 200 pages (a box of 128 x 2), 20 more (the same box), 100 more (128 x 3: rows added), then 10 out (the
-  // same box) and all but 20 out (a box 20 wide).
-  for (const auto& [from, to] : {std::pair<std::size_t, std::size_t>{0, 200}, {200, 220}, {220, 320}}) {
-    const auto [entries, cells] = batch(from, to);
-    table->update_pages({}, entries, cells);
-    resident += entries.size();
-    ASSERT_EQ(table->pages_resident(), resident);
-    EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
-    expect_pages(*table, decoded, random);
-  }
-  for (std::size_t keep : {std::size_t(310), std::size_t(20)}) {
-    const auto [entries, cells] = batch(keep, resident);
-    table->update_pages(entries, {}, {});
-    resident = keep;
-    ASSERT_EQ(table->pages_resident(), resident);
-    EXPECT_EQ(table->gpu_bytes(), GpuLookupTable::planned_gpu_bytes(decoded, resident));
-    expect_pages(*table, decoded, random);
-  }
+// decode_page from Morton codes: a block per distinct code / 64, in Morton order, its bits the codes % 64, its first
+// point the page's first point plus the codes before it.
+TEST(GpuLookupTable, DecodedPagesHoldTheirBlocksInMortonOrder) {
+  PageDirectoryHeader header{};
+  header.page_size[0] = header.page_size[1] = header.page_size[2] = 8;  // 8 blocks
+  PageEntry entry{};
+  entry.first_point = 100;
+  const std::vector<std::uint64_t> codes = {0, 5, 63, 64 * 3 + 1, 64 * 7, 64 * 7 + 2};
+  const DecodedPage page = decode_page(header, entry, codes);
+  ASSERT_EQ(page.block_bits.size(), 1u);
+  EXPECT_EQ(page.block_bits[0], (1u << 0) | (1u << 3) | (1u << 7));
+  ASSERT_EQ(page.block_cells.size(), 3u);
+  EXPECT_EQ(page.block_cells[0], (std::uint64_t(1) << 0) | (std::uint64_t(1) << 5) | (std::uint64_t(1) << 63));
+  EXPECT_EQ(page.block_cells[1], std::uint64_t(1) << 1);
+  EXPECT_EQ(page.block_cells[2], std::uint64_t(0b101));
+  EXPECT_EQ(page.block_first, (std::vector<std::uint32_t>{100, 103, 104}));
 }
 
 TEST(GpuLookupTable, SparseWithoutTheExtensionIsAnEnvironmentError) {
@@ -194,6 +222,29 @@ TEST(GpuLookupTable, SparseWithoutTheExtensionIsAnEnvironmentError) {
     EXPECT_NE(std::string(e.what()).find("GL_ARB_sparse_texture"), std::string::npos) << e.what();
   }
   EXPECT_EQ(GpuLookupTable(reader, 6, LookupBackend::automatic).backend(), LookupBackend::paged);
+}
+
+// Where the driver has sparse textures (a GPU), the sparse back end reads every cell as the paged one does, and
+// commits no more driver pages than the resident package pages lie in.
+TEST(GpuLookupTable, SparseTableReadsAsThePagedOne) {
+  const auto package = torus_package();
+  GlContext context;
+  if (!context.info().sparse_texture) GTEST_SKIP() << "this driver has no GL_ARB_sparse_texture";
+  const PackageReader reader(package);
+  const LookupPages pages(reader, 8);
+  const GpuLookupTable sparse(reader, 8, LookupBackend::sparse);
+  std::mt19937 random(8);
+  expect_pages(sparse, pages, random);
+  const DecodedLookup decoded = decode_lookup(reader, 8);
+  const auto streamed = GpuLookupTable::without_pages(decoded, LookupBackend::sparse);
+  std::vector<std::uint32_t> half;
+  for (std::uint32_t e = 0; e < decoded.entries.size(); e += 2) half.push_back(e);
+  streamed->update_pages({}, half, pages_of(decoded, half));
+  expect_pages(*streamed, pages, random);
+  EXPECT_LE(streamed->driver_pages_committed(), sparse.driver_pages_committed());
+  streamed->update_pages(half, {}, {});
+  EXPECT_EQ(streamed->driver_pages_committed(), 0u);
+  expect_pages(*streamed, pages, random);
 }
 
 TEST(GpuLookupTable, BackendNamesParseAndBadOnesAreUsageErrors) {

@@ -34,7 +34,7 @@ TEST(GlContext, GlErrorsAreReportedWithTheCallThatFailed) {
 
 TEST(ShaderProgram, EmbeddedShadersResolveTheirIncludes) {
   const std::string source = shader_source("points_decode.comp");
-  EXPECT_NE(source.find("vec3 decode_octahedral(uint octahedral)"), std::string::npos);
+  EXPECT_NE(source.find("vec3 decode_surface_normal(uint word)"), std::string::npos);
   EXPECT_EQ(source.find("#include"), std::string::npos);
   EXPECT_THROW(shader_source("no_such_shader.comp"), Error);
 }

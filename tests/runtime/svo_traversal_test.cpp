@@ -805,29 +805,31 @@ TEST(SvoTraversal, RaytraceFillsThePixelsTheReferenceHits) {
   glProgramUniform1i(program.id(), program.uniform("count_steps"), 1);
   GLuint buffers[2];
   glCreateBuffers(2, buffers);
-  glNamedBufferStorage(buffers[0], size * size * 4, nullptr, GL_DYNAMIC_STORAGE_BIT);
-  glNamedBufferStorage(buffers[1], 16, nullptr, GL_DYNAMIC_STORAGE_BIT);
+  glNamedBufferStorage(buffers[0], size * size * 16, nullptr, GL_DYNAMIC_STORAGE_BIT);  // a slot (uvec4) a pixel
+  glNamedBufferStorage(buffers[1], 32, nullptr, GL_DYNAMIC_STORAGE_BIT);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, buffers[0]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, buffers[1]);
   program.use();
 
+  // march_stats.glsl: filled, marched, steps (low, high), max.
+  using Stats = std::array<std::uint32_t, 8>;
   auto run = [&](std::uint32_t steps_lo_before) {
-    const std::vector<std::uint32_t> poison(size * size, 0xDEADBEEFu);
-    glNamedBufferSubData(buffers[0], 0, size * size * 4, poison.data());
-    const std::uint32_t stats[4] = {0, steps_lo_before, 0, 0};
-    glNamedBufferSubData(buffers[1], 0, 16, stats);
+    const std::vector<std::uint32_t> poison(size * size * 4, 0xDEADBEEFu);
+    glNamedBufferSubData(buffers[0], 0, size * size * 16, poison.data());
+    const Stats stats = {0, 0, steps_lo_before, 0, 0, 0, 0, 0};
+    glNamedBufferSubData(buffers[1], 0, 32, stats.data());
     glDispatchCompute(size / 8, size / 8, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    std::vector<std::uint32_t> slots(size * size);
-    glGetNamedBufferSubData(buffers[0], 0, size * size * 4, slots.data());
-    std::array<std::uint32_t, 4> out{};
-    glGetNamedBufferSubData(buffers[1], 0, 16, out.data());
+    std::vector<glm::uvec4> slots(size * size);
+    glGetNamedBufferSubData(buffers[0], 0, size * size * 16, slots.data());
+    Stats out{};
+    glGetNamedBufferSubData(buffers[1], 0, 32, out.data());
     check_gl("raytrace dispatch");
     return std::make_pair(slots, out);
   };
 
   const auto [slots, stats] = run(0);
-  int filled = 0, ambiguous = 0, failures = 0;
+  int filled = 0, ambiguous = 0, failures = 0, wrong_cells = 0;
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       // pixel_ray, in double from the float matrix the shader gets.
@@ -835,39 +837,44 @@ TEST(SvoTraversal, RaytraceFillsThePixelsTheReferenceHits) {
       const glm::dvec3 direction = glm::dmat3(view_to_normalized) *
                                    (glm::dvec3(ndc * glm::dvec2(float(tan_half)), -1.0) * double(float(far_plane)));
       const TestRay ray{glm::vec4(glm::vec3(eye), 0.0f), glm::vec4(glm::vec3(direction), 1.0f)};
-      const std::uint32_t slot = slots[y * size + x];
-      ASSERT_NE(slot, 0xDEADBEEFu) << "pixel " << x << "," << y << " not written";
-      const TestHit hit{slot != kEmpty, slot, 0.0f, 0};
+      const glm::uvec4 slot = slots[y * size + x];
+      ASSERT_NE(slot.x, 0xDEADBEEFu) << "pixel " << x << "," << y << " not written";
+      const TestHit hit{slot.x != kEmpty, slot.x, 0.0f, 0};
       const Verdict v = judge(scene, ray, hit, false);
       if (!v.ok && ++failures <= 5) ADD_FAILURE() << "pixel " << x << "," << y << ": " << v.why;
+      // The slot's cell is its point's (ssbvb_slot.glsl: x | y << 16, z).
+      if (hit.hit) wrong_cells += glm::uvec3(slot.z & 0xFFFFu, slot.z >> 16, slot.w) != scene.cells.at(slot.x);
       // Pixels whose hit depends on rounding (either answer accepted).
       const Verdict other = judge(scene, ray, TestHit{0, kEmpty, 0.0f, 0}, false);
       if (hit.hit && other.ok) ++ambiguous;
       filled += hit.hit;
     }
+  EXPECT_EQ(wrong_cells, 0);
   EXPECT_EQ(failures, 0);
   EXPECT_GT(filled, size * size / 10);
   EXPECT_LT(filled, size * size);
   EXPECT_LE(ambiguous, size * size / 100) << "pixels that would also be accepted empty";
   EXPECT_EQ(stats[0], std::uint32_t(filled));
-  EXPECT_EQ(stats[2], 0u);
-  EXPECT_GT(stats[1], std::uint32_t(filled));
-  EXPECT_GT(stats[3], 0u);
-  EXPECT_LE(std::uint64_t(stats[1]), std::uint64_t(stats[3]) * filled);
-  std::printf("  %d of %d pixels filled, %.1f steps a filled pixel, max %u\n", filled, size * size,
-              double(stats[1]) / filled, stats[3]);
+  EXPECT_GE(stats[1], stats[0]) << "every hit was marched";
+  EXPECT_LT(stats[1], std::uint32_t(size * size)) << "the rays that miss the grid take no step";
+  EXPECT_EQ(stats[3], 0u);
+  EXPECT_GT(stats[2], stats[1]);
+  EXPECT_GT(stats[4], 0u);
+  EXPECT_LE(std::uint64_t(stats[2]), std::uint64_t(stats[4]) * stats[1]);
+  std::printf("  %d of %d pixels filled, %u marched, %.1f steps a marched pixel, max %u\n", filled, size * size,
+              stats[1], double(stats[2]) / stats[1], stats[4]);
 
   // The same frame with the low word 5 short of wrapping: the sum carries into the high word.
   const auto [slots2, stats2] = run(0xFFFFFFFBu);
   EXPECT_EQ(slots2, slots);
   EXPECT_EQ(stats2[0], stats[0]);
-  EXPECT_EQ(stats2[3], stats[3]);
-  EXPECT_EQ((std::uint64_t(stats2[2]) << 32) | stats2[1], 0xFFFFFFFBull + stats[1]);
+  EXPECT_EQ(stats2[4], stats[4]);
+  EXPECT_EQ((std::uint64_t(stats2[3]) << 32) | stats2[2], 0xFFFFFFFBull + stats[2]);
 
   // count_steps off: the slots alone, the stats untouched.
   glProgramUniform1i(program.id(), program.uniform("count_steps"), 0);
   const auto [slots3, stats3] = run(7);
   EXPECT_EQ(slots3, slots);
-  EXPECT_EQ(stats3, (std::array<std::uint32_t, 4>{0, 7, 0, 0}));
+  EXPECT_EQ(stats3, (Stats{0, 0, 7, 0, 0, 0, 0, 0}));
   glDeleteBuffers(2, buffers);
 }

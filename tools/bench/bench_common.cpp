@@ -86,6 +86,7 @@ nlohmann::json frame_stats_json(const FrameStats& stats) {
           {"batch_layers", stats.batch_layers},
           {"batch_groups", stats.batch_groups},
           {"slots_filled", stats.slots_filled},
+          {"marched_pixels", stats.marched_pixels},
           {"mean_steps", stats.mean_steps},
           {"max_steps", stats.max_steps},
           {"billboards", stats.billboards},

@@ -143,10 +143,13 @@ RenderSettings settings_from(const RenderOptions& o) {
 void print_stats(const FrameStats& stats) {
   std::fprintf(stderr, "  level %d, cpu %.2f ms, gpu %.2f ms:", stats.level, stats.cpu_ms, stats.gpu_total_ms);
   for (const auto& [name, ms] : stats.gpu_ms) std::fprintf(stderr, " %s %.2f", name.c_str(), ms);
-  std::fprintf(stderr, "\n  slots filled %llu, steps per slot mean %.1f max %u, billboards %llu, pages resident %llu\n",
-               static_cast<unsigned long long>(stats.slots_filled), stats.mean_steps, stats.max_steps,
-               static_cast<unsigned long long>(stats.billboards),
-               static_cast<unsigned long long>(stats.pages_resident));
+  std::fprintf(
+      stderr,
+      "\n  slots filled %llu of %llu pixels marched, steps per marched pixel mean %.1f max %u, billboards %llu, "
+      "pages resident %llu\n",
+      static_cast<unsigned long long>(stats.slots_filled), static_cast<unsigned long long>(stats.marched_pixels),
+      stats.mean_steps, stats.max_steps, static_cast<unsigned long long>(stats.billboards),
+      static_cast<unsigned long long>(stats.pages_resident));
   std::fprintf(stderr,
                "  instances: %d drawn (%d found hidden, %d with the proxy's box), %d outside the frustum, %d skipped; "
                "filter pixels %llu\n",

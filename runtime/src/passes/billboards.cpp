@@ -25,11 +25,12 @@ const ShaderProgram& use_billboards(const FrameContext& frame, float backface_co
   return p;
 }
 
-// The points of `instance`'s level bound for the billboards.
-const GpuPointCloud& bind_points(const ShaderProgram& p, const PlannedInstance& instance) {
-  const GpuPointCloud& points = instance.instance->object->points(instance.level);
-  glBindTextureUnit(UNIT_POINT_RECORDS, points.records_texture());
-  set_uniform(p, "cell_size", cell_size(instance.level));
+// The points of `instance`'s level bound for the billboards (with their cells in the points mode, which draws
+// them without a lookup).
+const GpuPointCloud& bind_points(const FrameContext& frame, const ShaderProgram& p, const PlannedInstance& instance) {
+  const bool cells = frame.settings.mode == RenderMode::points;
+  const GpuPointCloud& points = instance.instance->object->points(instance.level, cells);
+  points.bind(p);
   return points;
 }
 }  // namespace
@@ -44,13 +45,13 @@ void draw_ssbvb_billboards(const FrameContext& frame, const PlannedLayer& layer)
   if (filled_only) {
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, frame.targets.draws);
     for (const PlannedGroup& g : layer.groups) {
-      bind_points(p, plan.instances[g.instances.begin]);
+      bind_points(frame, p, plan.instances[g.instances.begin]);
       glDrawArraysIndirect(GL_POINTS, reinterpret_cast<const void*>(std::uintptr_t(g.draw) * DRAW_COMMAND_BYTES));
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
   } else {
     // An instance a layer with the W x H draw (frame_plan.h).
-    bind_points(p, plan.instances[layer.instances.begin]);
+    bind_points(frame, p, plan.instances[layer.instances.begin]);
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(std::uint64_t(frame.targets.width) * frame.targets.height));
   }
   frame.timer.end();
@@ -62,7 +63,7 @@ void draw_point_billboards(const FrameContext& frame, const PlannedLayer& layer)
   const ShaderProgram& p = use_billboards(frame, frame.settings.backface_cos, 0);
   frame.timer.begin("billboards");
   for (const PlannedGroup& g : layer.groups) {
-    const GpuPointCloud& points = bind_points(p, frame.plan.instances[g.instances.begin]);
+    const GpuPointCloud& points = bind_points(frame, p, frame.plan.instances[g.instances.begin]);
     glUniform1i(p.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
     if (points.size() > 0)
       glDrawArraysInstanced(GL_POINTS, 0, static_cast<GLsizei>(points.size()),

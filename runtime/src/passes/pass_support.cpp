@@ -44,6 +44,4 @@ void bind_gbuffer_for_voxels(const FrameTargets& targets) {
   glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
 }
 
-float cell_size(std::uint32_t level) { return static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(level))); }
-
 }  // namespace vxp

@@ -46,7 +46,4 @@ void dispatch_over(const ShaderProgram& p, const glm::ivec4& rect);
 // Binds the G-buffer for voxel geometry: depth test on, the voxel stencil written.
 void bind_gbuffer_for_voxels(const FrameTargets& targets);
 
-// Edge of a cell of `level` in normalized units (point_fetch.glsl cell_size).
-float cell_size(std::uint32_t level);
-
 }  // namespace vxp

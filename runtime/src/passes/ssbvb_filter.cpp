@@ -25,8 +25,7 @@ void upload_filter_work(const FrameContext& frame) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_MARCH_STATS, t.march_stats);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_FILTER_TILES, t.tiles);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_FILLED_DRAWS, t.draws);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_SLOT_INSTANCES, t.slot_instances);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_FILLED_PAIRS, t.filled_pairs);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_FILLED_PIXELS, t.filled_pixels);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_INSTANCE_SEEN, t.instance_seen);
 }
 
@@ -59,7 +58,8 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
     glUniform1i(filter.uniform("group_begin"), static_cast<GLint>(g.instances.begin));
     glUniform1i(filter.uniform("group_end"), static_cast<GLint>(g.instances.end));
     glUniform1i(filter.uniform("group_draw"), static_cast<GLint>(g.draw));
-    glBindImageTexture(IMAGE_PROXY_ENTRY, t.entry, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
+    glBindImageTexture(IMAGE_PROXY_SPAN, t.proxy_span, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RG32F);
+    glBindImageTexture(IMAGE_PROXY_INSTANCE, t.proxy_instance, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32UI);
     if (g.tile_count > 0)
       glDispatchCompute(std::min<std::uint32_t>(g.tile_count, FILTER_TILES_PER_ROW),
                         (g.tile_count + FILTER_TILES_PER_ROW - 1) / FILTER_TILES_PER_ROW, 1);

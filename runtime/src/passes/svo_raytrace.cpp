@@ -21,6 +21,7 @@ void run_svo_raytrace(const FrameContext& frame, std::uint32_t index) {
   // The instance's own ray uniforms (pixel_ray.glsl): the traversal marches its rays directly.
   set_object_uniforms(p, instance.m, t.width, t.height);
   glUniform1i(p.uniform("count_steps"), frame.settings.stats);
+  glUniform1ui(p.uniform("slot_instance"), index);
   svo.bind(p);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_SSBVB_SLOTS, t.ssbvb);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_MARCH_STATS, t.march_stats);
@@ -36,13 +37,12 @@ void draw_voxel_resolve(const FrameContext& frame, std::uint32_t index) {
   const PlannedInstance& instance = frame.plan.instances[index];
   const GpuPointCloud& points = instance.instance->object->points(instance.level);
   bind_gbuffer_for_voxels(t);
-  glBindTextureUnit(UNIT_POINT_RECORDS, points.records_texture());
   glBindVertexArray(t.empty_vertex_array);
   frame.timer.begin("resolve");
   p.use();
+  points.bind(p);
   set_object_uniforms(p, frame.plan.view, t.width, t.height);
   glUniform1i(p.uniform("resolve_instance"), static_cast<GLint>(index));
-  set_uniform(p, "cell_size", cell_size(instance.level));
   // Only the rectangle: the slots outside it may hold an earlier instance's ids.
   const glm::ivec4& rect = instance.rect;
   glEnable(GL_SCISSOR_TEST);

@@ -95,6 +95,9 @@ class LookupPages {
   // occupancy code; verifies that page's checksum only. Throws vxp::Error (bad_input) naming the section
   // and page when the bytes do not decode or hold other than point_count cells.
   std::vector<std::uint32_t> read_page(const PageEntry& entry) const;
+  // The page's occupied cells as Morton codes inside the page (the low bits of their codes in the level), in
+  // increasing order: the k-th holds point first_point + k. Checks as read_page does.
+  std::vector<std::uint64_t> read_page_codes(const PageEntry& entry) const;
 
  private:
   const PackageReader& reader_;

@@ -17,7 +17,8 @@
 // its instance is drawn coarser next frame.
 //
 // Pages are the streamed unit of the SSBVB mode only: the points of a level are one unit (the billboards
-// fetch them by the id the lookup table gives, so they are not split), and the points mode streams levels.
+// fetch them by the id the lookup table gives, so they are not split; at 4 bytes a point, a level's points are a
+// fifth of what they were), and the points mode streams levels.
 #pragma once
 
 #include <cstdint>
@@ -118,6 +119,7 @@ class LevelStreamer {
   struct Page : Use {
     bool resident = false;          // as planned for the end of this frame
     std::uint64_t uploaded_in = 0;  // frame number
+    std::uint64_t bytes = 0;        // what it adds to its table while resident (paged: its record and blocks)
   };
   struct Level : Use {
     std::uint64_t bytes = 0;  // points and table: as planned while a frame plans, as allocated after it
@@ -126,13 +128,14 @@ class LevelStreamer {
     GpuLookupTable* table = nullptr;           // owned by the object; null without lookups
     std::vector<Page> pages;                   // one per directory entry
     std::uint64_t pages_resident = 0;          // as planned
+    std::uint64_t pages_bytes = 0;             // of the resident pages, as planned
     std::vector<std::uint32_t> evict, upload;  // this frame's page changes, applied at its end
-    std::vector<std::uint32_t> upload_cells;
+    std::vector<DecodedPage> upload_pages;
   };
   struct Decoded {
-    DecodedPoints points;              // a whole level
-    DecodedLookup directory;           // a whole level, with lookups: its pages' cells too when pinned
-    std::vector<std::uint32_t> cells;  // a page
+    DecodedPoints points;     // a whole level
+    DecodedLookup directory;  // a whole level, with lookups: its pages too when pinned
+    DecodedPage page;         // a page
   };
   struct Request {
     Priority priority;           // the most any instance needs it, this frame
@@ -169,8 +172,8 @@ class LevelStreamer {
   // (the least first). A level goes only once none of its pages is resident.
   bool make_room(std::uint64_t bytes, const Priority& need, bool keep_drawn);
   void evict_level(std::map<LevelKey, Level>::iterator level);
-  // Bytes a streamed level plans to hold with `pages` of its pages resident.
-  std::uint64_t planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages);
+  // Bytes a streamed level plans to hold with its resident pages taking `pages_bytes`.
+  std::uint64_t planned_bytes(const LevelKey& key, const Level& level, std::uint64_t pages_bytes);
   void set_planned_bytes(const LevelKey& key, Level& level);
   // Applies the planned evictions and uploads of every level (one repack each) and counts what was allocated.
   void apply_page_changes();

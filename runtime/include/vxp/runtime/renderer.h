@@ -136,8 +136,9 @@ struct FrameStats {
   // level) drawn with one filter dispatch and one billboard draw each (points: one draw each).
   int batch_layers = 0;
   int batch_groups = 0;
-  std::uint64_t slots_filled = 0;  // SSBVB slots (or ray tracer pixels) with a voxel
-  double mean_steps = 0;           // march / traversal loop steps per filled slot
+  std::uint64_t slots_filled = 0;    // SSBVB slots (or ray tracer pixels) with a voxel
+  std::uint64_t marched_pixels = 0;  // pixels whose march (or traversal) took a step, hits and misses
+  double mean_steps = 0;             // march / traversal loop steps per marched pixel
   std::uint32_t max_steps = 0;
   std::uint64_t billboards = 0;                    // quads the geometry shader emitted
   std::uint64_t pages_resident = 0;                // of the lookup tables drawn this frame, each once

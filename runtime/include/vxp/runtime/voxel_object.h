@@ -74,7 +74,8 @@ class VoxelObject {
   // GPU resources, uploaded on first use (needs the context current). Throw vxp::Error (bad_input) when
   // the package lacks the section.
   const GpuProxy& proxy();
-  const GpuPointCloud& points(std::uint32_t level);
+  // `with_cells`: the points' cells too (the points mode, which draws them without a lookup).
+  const GpuPointCloud& points(std::uint32_t level, bool with_cells = false);
   const GpuLookupTable& lookup(std::uint32_t level, LookupBackend backend);
   const GpuSvo& svo(std::uint32_t level);
 
@@ -84,7 +85,7 @@ class VoxelObject {
   // For a streaming runtime (LevelStreamer): whether a level's points (and lookup table) are on the GPU,
   // handing it data decoded elsewhere, and freeing a level's points and lookup tables.
   bool has_points(std::uint32_t level) const { return points_.count(level) != 0; }
-  bool has_lookup(std::uint32_t level, LookupBackend backend) const { return lookups_.count({level, backend}) != 0; }
+  bool has_lookup(std::uint32_t level, LookupBackend backend) const;
   void install_points(std::uint32_t level, std::unique_ptr<GpuPointCloud> points);
   void install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table);
   void evict_level(std::uint32_t level);

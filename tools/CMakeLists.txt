@@ -22,21 +22,65 @@ add_subdirectory(render)
 add_subdirectory(batch)
 add_subdirectory(bench)
 
-add_executable(vxp
-  cli/main.cpp
-  cli/command_inspect.cpp
+# The `vxp` command: a light front end and two modules it loads on demand (cli/modules/module_loader.h), so that a
+# command starts without the libraries it does not use. Measured here: OpenImageIO's 260 shared libraries cost
+# 300-650 ms to load, OpenVDB's about 100 ms, the rest together a few ms (docs/GPU.md, "Start-up").
+#   vxp              inspect, render, bench, the module loader; the format, the GL runtime, mesh import (OpenMesh,
+#                    tinygltf, Draco); PNG/EXR writing and texture reading forward to vxp-image.so
+#   vxp-pipeline.so  voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy, convert, batch (OpenVDB)
+#   vxp-image.so     frame_output.cpp and texture.cpp with OpenImageIO
+# The modules sit beside vxp in the build tree and in ${CMAKE_INSTALL_LIBDIR}/vxp once installed.
+file(RELATIVE_PATH VXP_MODULE_INSTALL_SUBDIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}/vxp")
+add_library(vxp_module_loader STATIC cli/modules/module_loader.cpp)
+target_include_directories(vxp_module_loader PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vxp_module_loader PUBLIC vxp_formats PRIVATE ${CMAKE_DL_LIBS} vxp_warnings)
+target_compile_definitions(vxp_module_loader PRIVATE VXP_MODULE_INSTALL_SUBDIR="${VXP_MODULE_INSTALL_SUBDIR}")
+
+# The forwarders of the image functions: objects, not an archive, so that they are in the program before the linker
+# looks into tools/render and tools/mesh_import (and never takes frame_output.o or texture.o from there).
+add_library(vxp_image_forwarding OBJECT cli/modules/image_forwarding.cpp)
+target_link_libraries(vxp_image_forwarding PRIVATE vxp_module_loader vxp_runtime vxp_warnings)
+
+# Options of every module: keep the static libraries' symbols inside the module (the front end has its own copies
+# of the format code, say), bind the module's calls to its own code, and record only the libraries it uses.
+set(VXP_MODULE_LINK_OPTIONS -Wl,--exclude-libs,ALL -Wl,-Bsymbolic -Wl,--as-needed)
+
+add_library(vxp_image_module MODULE cli/modules/image_module.cpp)
+target_link_libraries(vxp_image_module PRIVATE vxp_render_tools vxp_mesh_import vxp_module_loader vxp_warnings)
+target_link_options(vxp_image_module PRIVATE ${VXP_MODULE_LINK_OPTIONS})
+set_target_properties(vxp_image_module PROPERTIES PREFIX "" OUTPUT_NAME vxp-image)
+
+add_library(vxp_pipeline_module MODULE
+  cli/modules/pipeline_module.cpp
+  cli/global_options.cpp
   cli/command_voxelize.cpp
   cli/command_convert.cpp
   cli/command_batch.cpp
   cli/batch_cli.cpp
   cli/command_package_stages.cpp
-  cli/command_render.cpp
   cli/stage_options.cpp
-  cli/command_bench.cpp)
-target_link_libraries(vxp PRIVATE vxp_batch)
-target_link_libraries(vxp PRIVATE vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools vxp_bench vxp_tool_common CLI11::CLI11 vxp_warnings)
+  $<TARGET_OBJECTS:vxp_image_forwarding>)
+target_link_libraries(vxp_pipeline_module PRIVATE vxp_batch vxp_inspect vxp_package_stages vxp_voxelize
+                      vxp_mesh_import vxp_module_loader vxp_tool_common CLI11::CLI11 vxp_warnings)
+target_link_options(vxp_pipeline_module PRIVATE ${VXP_MODULE_LINK_OPTIONS})
+set_target_properties(vxp_pipeline_module PROPERTIES PREFIX "" OUTPUT_NAME vxp-pipeline)
+
+add_executable(vxp
+  cli/main.cpp
+  cli/global_options.cpp
+  cli/command_inspect.cpp
+  cli/command_render.cpp
+  cli/command_bench.cpp
+  $<TARGET_OBJECTS:vxp_image_forwarding>)
+target_link_libraries(vxp PRIVATE vxp_inspect vxp_runtime vxp_render_tools vxp_bench vxp_mesh_import vxp_module_loader
+                      vxp_tool_common CLI11::CLI11 vxp_warnings)
+# Only the libraries the front end's own code calls: OpenImageIO and OpenVDB come in through the modules.
+target_link_options(vxp PRIVATE -Wl,--as-needed)
 # vxp bench --plot runs scripts/plot-bench from the source tree.
 target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Building vxp builds what it loads (the tests run build/tools/vxp).
+add_dependencies(vxp vxp_pipeline_module vxp_image_module)
 install(TARGETS vxp)
+install(TARGETS vxp_pipeline_module vxp_image_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/vxp)
 
 set_source_files_properties(inspect/inspect.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

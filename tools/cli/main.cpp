@@ -1,19 +1,48 @@
 // vxp: the command line of the voxel package toolchain. Exit codes (README): 0 success, 1 usage,
 // 2 bad input, 3 environment.
+//
+// The front end holds the light commands (inspect, render, bench) and loads the pipeline module, which links
+// OpenVDB, only for the offline stages' commands (modules/module_loader.h): `vxp --version`, `vxp inspect` and
+// `vxp render` of a package start without it.
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string_view>
 
 #include "command.h"
-#include "tools/common/progress.h"
+#include "modules/pipeline_module_api.h"
 #include "vxp/formats/error.h"
 #include "vxp/version.h"
 
-namespace vxp::cli {
+namespace {
 
-bool GlobalOptions::show_progress() const { return !quiet && !json && Progress::stderr_is_terminal(); }
+// What the command line needs loaded, read before anything is parsed: the first argument that is not an option
+// names the subcommand (the global options take no values). The full --help lists every command.
+enum class Needs { core, pipeline, everything_for_help };
 
-}  // namespace vxp::cli
+Needs needs_of(int argc, char** argv) {
+  bool help = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") break;
+    if (!arg.empty() && arg[0] == '-') {
+      help = help || arg == "-h" || arg == "--help";
+      continue;
+    }
+    const auto& names = vxp::modules::kPipelineCommands;
+    return std::find(names.begin(), names.end(), arg) != names.end() ? Needs::pipeline : Needs::core;
+  }
+  return help ? Needs::everything_for_help : Needs::core;
+}
+
+void add_pipeline_commands(CLI::App& app, const vxp::cli::GlobalOptions& global) {
+  const auto& module =
+      reinterpret_cast<const vxp::modules::PipelineModule&>(vxp::modules::load_module(vxp::modules::kPipelineModule));
+  module.add_commands(app, global);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace vxp::cli;
@@ -28,18 +57,25 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "No progress bars or notes on stderr");
   app.add_flag("-v,--verbose", global.verbose, "More detail on stderr");
 
-  add_voxelize_command(app, global);
-  add_build_svo_command(app, global);
-  add_extract_lod_points_command(app, global);
-  add_bake_lookup_command(app, global);
-  add_simplify_proxy_command(app, global);
-  add_convert_command(app, global);
-  add_batch_command(app, global);
-  add_inspect_command(app, global);
-  add_render_command(app, global);
-  add_bench_command(app, global);
-
   try {
+    switch (needs_of(argc, argv)) {
+      case Needs::pipeline:
+        add_pipeline_commands(app, global);
+        break;
+      case Needs::everything_for_help:
+        // Help without the module still lists the front end's commands, and says what is missing.
+        try {
+          add_pipeline_commands(app, global);
+        } catch (const vxp::Error& e) {
+          app.footer(std::string("Not available here: ") + e.what());
+        }
+        break;
+      case Needs::core:
+        break;
+    }
+    add_inspect_command(app, global);
+    add_render_command(app, global);
+    add_bench_command(app, global);
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -37,6 +37,7 @@ struct RenderOptions {
   double gpu_budget_mb = 0;
   double upload_budget_mb = 64;
   std::string output = "render.png";
+  bool no_image = false;  // statistics only: nothing written, and the image module (OpenImageIO) never loaded
   std::string aux;
   std::string size = "1280x720";
   double fov = 40;
@@ -251,7 +252,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
   std::optional<SceneDescription> description;
   if (is_scene) description = read_scene_file(o.package);
   // Refuse unwritable outputs before minutes of loading and rendering, and before any file is written.
-  check_image_path("-o", o.output, false);
+  if (!o.no_image) check_image_path("-o", o.output, false);
   if (!o.aux.empty()) check_image_path("--aux", o.aux, true);
 
   tune_heap_for_rendering();  // streaming and llvmpipe churn the heap (tools/common/heap_settings.h)
@@ -320,9 +321,13 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
         stats.stream.pending_in_view == 0)
       complete_at = f;
     const FrameImages frame = renderer.read_back();
-    const std::filesystem::path image = frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
-    write_colour_image(frame, image);
-    nlohmann::json entry{{"image", image.string()}};
+    std::filesystem::path image;
+    nlohmann::json entry = nlohmann::json::object();
+    if (!o.no_image) {
+      image = frames > 1 ? numbered_path(o.output, f) : std::filesystem::path(o.output);
+      write_colour_image(frame, image);
+      entry["image"] = image.string();
+    }
     if (!o.aux.empty()) {
       const std::filesystem::path aux = frames > 1 ? numbered_path(o.aux, f) : std::filesystem::path(o.aux);
       write_aux_exr(frame, aux);
@@ -340,7 +345,7 @@ void run_render(const RenderOptions& o, const GlobalOptions& global) {
     }
     if (!global.json && !o.json_lines && !global.quiet) {
       std::fprintf(stderr, "vxp render: frame %d of %d (%s) -> %s\n", f + 1, frames, to_string(settings.mode),
-                   image.string().c_str());
+                   o.no_image ? "no image" : image.string().c_str());
       if (o.stats) print_stats(stats);
       if (entry.contains("comparison"))
         std::fprintf(stderr, "  versus the mesh: %s\n", entry["comparison"].dump().c_str());
@@ -378,9 +383,14 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RenderOptions>();
   CLI::App* sub = app.add_subcommand("render", "Render a package headless (EGL) to PNG/EXR");
   sub->add_option("package", o->package, "The .vxp package, or a scene file (.json, docs/SCENES.md)")->required();
-  sub->add_option("-o,--output", o->output, "Image to write (.png RGBA or .exr); numbered with --frames")
-      ->capture_default_str();
-  sub->add_option("--aux", o->aux, "Also write depth, normal, albedo and coverage as a float EXR");
+  auto* output = sub->add_option("-o,--output", o->output, "Image to write (.png RGBA or .exr); numbered with --frames")
+                     ->capture_default_str();
+  auto* aux = sub->add_option("--aux", o->aux, "Also write depth, normal, albedo and coverage as a float EXR");
+  sub->add_flag("--no-image", o->no_image,
+                "Write no image: the statistics (--stats), the comparison and the report only (no PNG/EXR support "
+                "needed, as in the GPU bundle)")
+      ->excludes(output)
+      ->excludes(aux);
   sub->add_option("--size", o->size, "Image size WxH")->capture_default_str();
   sub->add_option("--fov", o->fov, "Vertical field of view, degrees")->capture_default_str();
   sub->add_option("--camera", o->camera,

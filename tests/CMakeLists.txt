@@ -91,3 +91,33 @@ vxp_add_test(hardening_tests LABEL hardening
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import vxp_inspect zstd::libzstd_shared)
 # The fuzz regression inputs (tests/fuzz/regressions) are read from the source tree.
 target_compile_definitions(hardening_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22).
+# gl-probe: the GL vendor, renderer, version, extensions and sparse page sizes of a machine, as JSON.
+add_executable(gl-probe bundle/gl_probe.cpp)
+target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json vxp_warnings)
+target_link_options(gl-probe PRIVATE -Wl,--as-needed)
+# gl-tests: the GL suites (runtime, render, batching) in one binary that links no pipeline: the packages they
+# render come from $VXP_TEST_PACKAGES (render_support.cpp), which the bundle script fills by running the suites
+# here, and PNG/EXR and textures would forward to the image module, which the bundle does not carry. Not a ctest
+# (it needs that folder); the bundle test builds and runs it. The analytic meshes' voxel-set helper, the one
+# function of theirs that calls OpenVDB, is dropped at link time (sections), so OpenVDB's headers are needed to
+# compile it but not its library to link.
+add_executable(gl-tests
+  runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
+  runtime/instance_batches_test.cpp
+  render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
+  render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp render/bench_test.cpp
+  render/instanced_scene_test.cpp render/streaming_test.cpp
+  runtime/batched_instances_test.cpp runtime/box_proxy_test.cpp
+  voxelize/analytic_meshes.cpp
+  $<TARGET_OBJECTS:vxp_image_forwarding>)
+target_include_directories(gl-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_include_directories(gl-tests SYSTEM PRIVATE $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_INCLUDE_DIRECTORIES>
+                           $<TARGET_PROPERTY:TBB::tbb,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(gl-tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VXP_TEST_CARRIED_PACKAGES_ONLY
+                           $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_COMPILE_DEFINITIONS>)
+target_compile_options(gl-tests PRIVATE -ffunction-sections -fdata-sections)
+target_link_libraries(gl-tests PRIVATE vxp_test_support vxp_render_tools vxp_bench vxp_mesh_import vxp_svo vxp_runtime
+                      vxp_module_loader GTest::gtest_main vxp_warnings)
+target_link_options(gl-tests PRIVATE -Wl,--gc-sections -Wl,--as-needed)

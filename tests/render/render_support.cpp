@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <functional>
 #include <utility>
 
@@ -10,6 +11,9 @@
 #include "tests/voxelize/analytic_meshes.h"
 #include "tools/svo/package_stages.h"
 #include "tools/voxelize/voxelize.h"
+#include "vxp/formats/error.h"
+#include "vxp/formats/metadata.h"
+#include "vxp/formats/package_reader.h"
 #include "vxp/runtime/voxel_object.h"
 
 namespace vxp::test {
@@ -28,9 +32,29 @@ std::string build_stamp() {
   return std::to_string(std::filesystem::last_write_time(exe).time_since_epoch().count());
 }
 
-}  // namespace
+// $VXP_TEST_PACKAGES: a folder of the packages the tests use, NAME-LLEVEL.vxp (scripts/gpu-bundle fills one by
+// running these suites with it set, and carries it to a machine where they run without the pipeline).
+const char* carried_packages() {
+  const char* dir = std::getenv("VXP_TEST_PACKAGES");
+  return dir && dir[0] ? dir : nullptr;
+}
 
-std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level) {
+// A carried package must be the one this soup converts to: same finest level, same source bounds (the voxelizer's
+// bounds of these very corners), so that a folder of another build's packages fails here and not in a comparison.
+void expect_converted_from(const std::filesystem::path& path, const TriangleSoup& soup, std::uint32_t level) {
+  const Metadata metadata = read_metadata(PackageReader(path));
+  std::array<double, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = soup.corners.at(0)[a];
+  for (const auto& c : soup.corners)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+  const bool same = metadata.grid.finest_level == level && metadata.bounds_min == lo && metadata.bounds_max == hi;
+  if (!same)
+    throw Error(ErrorKind::bad_input, path.string() + ": not the package of this test's mesh at level " +
+                                          std::to_string(level) + " ($VXP_TEST_PACKAGES holds another build's)");
+}
+
+// The per-build cache folder's path of `file` (the packages of earlier builds of this tree removed once).
+std::filesystem::path cached_path(const std::string& file) {
   const auto root = std::filesystem::temp_directory_path() / "vxp-tests";
   const auto dir = root / (cache_prefix() + build_stamp());
   if (!std::filesystem::exists(dir)) {
@@ -40,8 +64,25 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
       if (entry.path().filename().string().rfind(cache_prefix(), 0) == 0) std::filesystem::remove_all(entry, ignored);
   }
   std::filesystem::create_directories(dir);
-  const auto path = dir / (name + "-L" + std::to_string(level) + ".vxp");
-  if (std::filesystem::exists(path)) return path;
+  return dir / file;
+}
+
+}  // namespace
+
+std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level) {
+  const std::string file = name + "-L" + std::to_string(level) + ".vxp";
+  const char* carried = carried_packages();
+  const auto path = carried ? std::filesystem::path(carried) / file : cached_path(file);
+  if (std::filesystem::exists(path)) {
+    if (carried) expect_converted_from(path, soup, level);
+    return path;
+  }
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  // The GPU bundle's build of these suites links no pipeline: every package must have been carried.
+  throw Error(ErrorKind::environment, path.string() + ": no such package; this build of the tests reads packages " +
+                                          "from $VXP_TEST_PACKAGES (scripts/gpu-bundle writes them)");
+#else
+  if (carried) std::filesystem::create_directories(carried);
   VoxelizeOptions options;
   options.level = level;
   const VoxelGridSet grids = voxelize(soup, options, name);
@@ -49,9 +90,13 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
   // no package or a whole one.
   write_converted_package(octree_of(grids), package_metadata(grids), {}, path);
   return path;
+#endif
 }
 
 std::optional<std::filesystem::path> bunny_obj() {
+  // Carried with the packages where the source tree is not there (the GPU bundle).
+  if (const char* dir = carried_packages(); dir && std::filesystem::exists(std::filesystem::path(dir) / "bunny.obj"))
+    return std::filesystem::path(dir) / "bunny.obj";
   const std::filesystem::path path = std::filesystem::path(VXP_SOURCE_DIR) / "data/models/bunny.obj";
   if (!std::filesystem::exists(path)) return std::nullopt;
   return path;
@@ -63,6 +108,9 @@ RenderSettings test_settings(int size, RenderMode mode, int lod) {
   s.mode = mode;
   s.lod = lod;
   s.stats = true;
+  // $VXP_TEST_LOOKUP (auto, sparse or paged) runs every test that starts from these settings on that lookup back
+  // end (scripts/gpu-bundle's gpu-check runs the suites once with each on a GPU).
+  if (const char* lookup = std::getenv("VXP_TEST_LOOKUP"); lookup && lookup[0]) s.lookup = parse_lookup_backend(lookup);
   return s;
 }
 

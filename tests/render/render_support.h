@@ -16,7 +16,9 @@
 namespace vxp::test {
 
 // The package of `soup` voxelized at `level` and converted with the default options (every stage), cached
-// under the system temp folder by name, level and this binary's build time.
+// under the system temp folder by name, level and this binary's build time; or, with $VXP_TEST_PACKAGES set,
+// NAME-LLEVEL.vxp in that folder, converted there if absent (the GPU bundle's gl-tests only read it, and check
+// that it is this soup's package).
 std::filesystem::path converted_package(const std::string& name, const TriangleSoup& soup, std::uint32_t level);
 
 // The packages the instanced-scene tests share: an icosphere of radius 1 about the origin (its default level 7),
@@ -25,10 +27,12 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
 std::filesystem::path sphere_package(std::uint32_t level = 7);
 std::filesystem::path torus_package();
 
-// data/models/bunny.obj (scripts/fetch-model bunny), or nullopt when it has not been fetched.
+// $VXP_TEST_PACKAGES/bunny.obj, else data/models/bunny.obj (scripts/fetch-model bunny), or nullopt when it has
+// not been fetched.
 std::optional<std::filesystem::path> bunny_obj();
 
-// Small render settings for tests: `size` x `size`, the given mode, statistics on.
+// Small render settings for tests: `size` x `size`, the given mode, statistics on; the lookup back end of
+// $VXP_TEST_LOOKUP (auto, sparse or paged) when it is set.
 RenderSettings test_settings(int size, RenderMode mode, int lod = -1);
 
 // Renders one frame of the package (and of `meshes`) and reads it back. Needs a current context.

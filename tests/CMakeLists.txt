@@ -99,7 +99,7 @@ target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json 
 target_link_options(gl-probe PRIVATE -Wl,--as-needed)
 # gl-tests: the GL suites (runtime, render, batching) in one binary that links no pipeline: the packages they
 # render come from $VXP_TEST_PACKAGES (render_support.cpp), which the bundle script fills by running the suites
-# here, and PNG/EXR and textures would forward to the image module, which the bundle does not carry. Not a ctest
+# here, and PNG/EXR, textures and glTF would forward to the image and glTF modules, which the bundle does not carry. Not a ctest
 # (it needs that folder); the bundle test builds and runs it. The analytic meshes' voxel-set helper, the one
 # function of theirs that calls OpenVDB, is dropped at link time (sections), so OpenVDB's headers are needed to
 # compile it but not its library to link.
@@ -111,7 +111,7 @@ add_executable(gl-tests
   render/instanced_scene_test.cpp render/streaming_test.cpp
   runtime/batched_instances_test.cpp runtime/box_proxy_test.cpp
   voxelize/analytic_meshes.cpp
-  $<TARGET_OBJECTS:vxp_image_forwarding>)
+  $<TARGET_OBJECTS:vxp_image_forwarding> $<TARGET_OBJECTS:vxp_gltf_forwarding>)
 target_include_directories(gl-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_include_directories(gl-tests SYSTEM PRIVATE $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_INCLUDE_DIRECTORIES>
                            $<TARGET_PROPERTY:TBB::tbb,INTERFACE_INCLUDE_DIRECTORIES>)
@@ -121,3 +121,9 @@ target_compile_options(gl-tests PRIVATE -ffunction-sections -fdata-sections)
 target_link_libraries(gl-tests PRIVATE vxp_test_support vxp_render_tools vxp_bench vxp_mesh_import vxp_svo vxp_runtime
                       vxp_module_loader GTest::gtest_main vxp_warnings)
 target_link_options(gl-tests PRIVATE -Wl,--gc-sections -Wl,--as-needed)
+# The bundle's file list against what its programs need, and the front end's structure (no heavy library, no module
+# for --version and inspect): tests/bundle/bundle_closure_test.sh. Label `bundle` (scripts/test runs every label).
+add_test(NAME Bundle.EveryLibraryTheProgramsNeedIsInTheBundle
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/bundle_closure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/bundle-test $<TARGET_FILE:write_sample_package>)
+set_tests_properties(Bundle.EveryLibraryTheProgramsNeedIsInTheBundle PROPERTIES LABELS bundle TIMEOUT 120)

@@ -25,10 +25,12 @@ add_subdirectory(bench)
 # The `vxp` command: a light front end and two modules it loads on demand (cli/modules/module_loader.h), so that a
 # command starts without the libraries it does not use. Measured here: OpenImageIO's 260 shared libraries cost
 # 300-650 ms to load, OpenVDB's about 100 ms, the rest together a few ms (docs/GPU.md, "Start-up").
-#   vxp              inspect, render, bench, the module loader; the format, the GL runtime, mesh import (OpenMesh,
-#                    tinygltf, Draco); PNG/EXR writing and texture reading forward to vxp-image.so
-#   vxp-pipeline.so  voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy, convert, batch (OpenVDB)
+#   vxp              inspect, render, bench, the module loader; the format, the GL runtime, OBJ/PLY/STL/OFF import
+#                    (OpenMesh); PNG/EXR writing and texture reading forward to vxp-image.so, glTF to vxp-gltf.so
+#   vxp-pipeline.so  voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy, convert, batch (OpenVDB,
+#                    and every importer)
 #   vxp-image.so     frame_output.cpp and texture.cpp with OpenImageIO
+#   vxp-gltf.so      import_gltf.cpp with tinygltf and Draco
 # The modules sit beside vxp in the build tree and in ${CMAKE_INSTALL_LIBDIR}/vxp once installed.
 file(RELATIVE_PATH VXP_MODULE_INSTALL_SUBDIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}/vxp")
 add_library(vxp_module_loader STATIC cli/modules/module_loader.cpp)
@@ -40,6 +42,8 @@ target_compile_definitions(vxp_module_loader PRIVATE VXP_MODULE_INSTALL_SUBDIR="
 # looks into tools/render and tools/mesh_import (and never takes frame_output.o or texture.o from there).
 add_library(vxp_image_forwarding OBJECT cli/modules/image_forwarding.cpp)
 target_link_libraries(vxp_image_forwarding PRIVATE vxp_module_loader vxp_runtime vxp_warnings)
+add_library(vxp_gltf_forwarding OBJECT cli/modules/gltf_forwarding.cpp)
+target_link_libraries(vxp_gltf_forwarding PRIVATE vxp_module_loader vxp_formats vxp_warnings)
 
 # Options of every module: keep the static libraries' symbols inside the module (the front end has its own copies
 # of the format code, say), bind the module's calls to its own code, and record only the libraries it uses.
@@ -49,6 +53,11 @@ add_library(vxp_image_module MODULE cli/modules/image_module.cpp)
 target_link_libraries(vxp_image_module PRIVATE vxp_render_tools vxp_mesh_import vxp_module_loader vxp_warnings)
 target_link_options(vxp_image_module PRIVATE ${VXP_MODULE_LINK_OPTIONS})
 set_target_properties(vxp_image_module PROPERTIES PREFIX "" OUTPUT_NAME vxp-image)
+
+add_library(vxp_gltf_module MODULE cli/modules/gltf_module.cpp $<TARGET_OBJECTS:vxp_image_forwarding>)
+target_link_libraries(vxp_gltf_module PRIVATE vxp_mesh_import vxp_module_loader vxp_warnings)
+target_link_options(vxp_gltf_module PRIVATE ${VXP_MODULE_LINK_OPTIONS})
+set_target_properties(vxp_gltf_module PROPERTIES PREFIX "" OUTPUT_NAME vxp-gltf)
 
 add_library(vxp_pipeline_module MODULE
   cli/modules/pipeline_module.cpp
@@ -71,16 +80,18 @@ add_executable(vxp
   cli/command_inspect.cpp
   cli/command_render.cpp
   cli/command_bench.cpp
-  $<TARGET_OBJECTS:vxp_image_forwarding>)
+  $<TARGET_OBJECTS:vxp_image_forwarding>
+  $<TARGET_OBJECTS:vxp_gltf_forwarding>)
 target_link_libraries(vxp PRIVATE vxp_inspect vxp_runtime vxp_render_tools vxp_bench vxp_mesh_import vxp_module_loader
                       vxp_tool_common CLI11::CLI11 vxp_warnings)
-# Only the libraries the front end's own code calls: OpenImageIO and OpenVDB come in through the modules.
+# Only the libraries the front end's own code calls: OpenImageIO, OpenVDB, tinygltf and Draco come in through the
+# modules.
 target_link_options(vxp PRIVATE -Wl,--as-needed)
 # vxp bench --plot runs scripts/plot-bench from the source tree.
 target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Building vxp builds what it loads (the tests run build/tools/vxp).
-add_dependencies(vxp vxp_pipeline_module vxp_image_module)
+add_dependencies(vxp vxp_pipeline_module vxp_image_module vxp_gltf_module)
 install(TARGETS vxp)
-install(TARGETS vxp_pipeline_module vxp_image_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/vxp)
+install(TARGETS vxp_pipeline_module vxp_image_module vxp_gltf_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/vxp)
 
 set_source_files_properties(inspect/inspect.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

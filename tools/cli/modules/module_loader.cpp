@@ -60,7 +60,9 @@ const ModuleHeader& load_module(const ModuleSpec& spec) {
       continue;
     }
     // Found: a file that does not load (a library of its own missing, say) is the answer, not a reason to look on.
-    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    // RTLD_LAZY as the dynamic loader does for the program's own libraries: RTLD_NOW would bind every symbol of
+    // OpenImageIO's 260 libraries at once (measured: a PNG write 0.3 s slower than with the library linked).
+    void* handle = ::dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
     if (!handle) throw Error(ErrorKind::environment, needs + "could not be loaded: " + ::dlerror());
     using Entry = const ModuleHeader* (*)();
     const auto entry = reinterpret_cast<Entry>(::dlsym(handle, spec.entry));

@@ -92,7 +92,9 @@ vxp_add_test(hardening_tests LABEL hardening
 # The fuzz regression inputs (tests/fuzz/regressions) are read from the source tree.
 target_compile_definitions(hardening_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22).
+# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22): Release builds only (the bundle is one; a sanitizer
+# runtime would have to travel with it).
+if(NOT VXP_SANITIZE AND NOT VXP_TSAN AND NOT VXP_FUZZ)
 # gl-probe: the GL vendor, renderer, version, extensions and sparse page sizes of a machine, as JSON.
 add_executable(gl-probe bundle/gl_probe.cpp)
 target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json vxp_warnings)
@@ -127,3 +129,4 @@ add_test(NAME Bundle.EveryLibraryTheProgramsNeedIsInTheBundle
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/bundle_closure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/bundle-test $<TARGET_FILE:write_sample_package>)
 set_tests_properties(Bundle.EveryLibraryTheProgramsNeedIsInTheBundle PROPERTIES LABELS bundle TIMEOUT 120)
+endif()

@@ -97,9 +97,13 @@ std::optional<std::filesystem::path> bunny_obj() {
   // Carried with the packages where the source tree is not there (the GPU bundle).
   if (const char* dir = carried_packages(); dir && std::filesystem::exists(std::filesystem::path(dir) / "bunny.obj"))
     return std::filesystem::path(dir) / "bunny.obj";
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  return std::nullopt;  // everything such a build reads comes from the carried folder
+#else
   const std::filesystem::path path = std::filesystem::path(VXP_SOURCE_DIR) / "data/models/bunny.obj";
   if (!std::filesystem::exists(path)) return std::nullopt;
   return path;
+#endif
 }
 
 RenderSettings test_settings(int size, RenderMode mode, int lod) {

@@ -20,7 +20,7 @@ vxp_add_test(formats_tests LABEL formats
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
-          runtime/instance_batches_test.cpp
+          runtime/frame_plan_test.cpp
   LIBS vxp_runtime vxp_svo)
 vxp_add_test(cli_tests LABEL tools
   SOURCES cli/inspect_test.cpp cli/cli_test.cpp cli/heap_settings_test.cpp LIBS vxp_inspect vxp_tool_common)
@@ -101,18 +101,18 @@ target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json 
 target_link_options(gl-probe PRIVATE -Wl,--as-needed)
 # gl-tests: the GL suites (runtime, render, batching) in one binary that links no pipeline: the packages they
 # render come from $VXP_TEST_PACKAGES (render_support.cpp), which the bundle script fills by running the suites
-# here, and PNG/EXR, textures and glTF would forward to the image and glTF modules, which the bundle does not carry. Not a ctest
-# (it needs that folder); the bundle test builds and runs it. The analytic meshes' voxel-set helper, the one
+# here, and PNG/EXR, textures and glTF would forward to the image and glTF modules, which the bundle does not
+# carry. Not a ctest (it needs that folder); the bundle's gpu-check runs it. The analytic meshes' voxel-set helper, the one
 # function of theirs that calls OpenVDB, is dropped at link time (sections), so OpenVDB's headers are needed to
 # compile it but not its library to link.
-add_executable(gl-tests
-  runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
-  runtime/instance_batches_test.cpp
-  render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
-  render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp render/bench_test.cpp
-  render/instanced_scene_test.cpp render/streaming_test.cpp
-  runtime/batched_instances_test.cpp runtime/box_proxy_test.cpp
-  voxelize/analytic_meshes.cpp
+# Its sources are the three suites' own, read from their targets, so that it follows them.
+set(VXP_GL_TEST_SOURCES)
+foreach(suite runtime_tests render_tests batching_tests)
+  get_target_property(suite_sources ${suite} SOURCES)
+  list(APPEND VXP_GL_TEST_SOURCES ${suite_sources})
+endforeach()
+list(REMOVE_DUPLICATES VXP_GL_TEST_SOURCES)
+add_executable(gl-tests ${VXP_GL_TEST_SOURCES}
   $<TARGET_OBJECTS:vxp_image_forwarding> $<TARGET_OBJECTS:vxp_gltf_forwarding>)
 target_include_directories(gl-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_include_directories(gl-tests SYSTEM PRIVATE $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_INCLUDE_DIRECTORIES>

@@ -80,6 +80,7 @@ add_executable(vxp
   cli/command_inspect.cpp
   cli/command_render.cpp
   cli/command_bench.cpp
+  cli/view_options.cpp
   $<TARGET_OBJECTS:vxp_image_forwarding>
   $<TARGET_OBJECTS:vxp_gltf_forwarding>)
 target_link_libraries(vxp PRIVATE vxp_inspect vxp_runtime vxp_render_tools vxp_bench vxp_mesh_import vxp_module_loader

@@ -92,9 +92,9 @@ vxp_add_test(hardening_tests LABEL hardening
 # The fuzz regression inputs (tests/fuzz/regressions) are read from the source tree.
 target_compile_definitions(hardening_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22): Release builds only (the bundle is one; a sanitizer
-# runtime would have to travel with it).
-if(NOT VXP_SANITIZE AND NOT VXP_TSAN AND NOT VXP_FUZZ)
+# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22): builds with modules only (not the sanitizer builds,
+# which link every command into vxp; the bundle is a Release build, and a sanitizer runtime would have to travel).
+if(NOT VXP_LINKED_MODULES)
 # gl-probe: the GL vendor, renderer, version, extensions and sparse page sizes of a machine, as JSON.
 add_executable(gl-probe bundle/gl_probe.cpp)
 target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json vxp_warnings)

@@ -22,7 +22,7 @@ add_subdirectory(render)
 add_subdirectory(batch)
 add_subdirectory(bench)
 
-# The `vxp` command: a light front end and two modules it loads on demand (cli/modules/module_loader.h), so that a
+# The `vxp` command: a light front end and three modules it loads on demand (cli/modules/module_loader.h), so that a
 # command starts without the libraries it does not use. Measured here: OpenImageIO's 260 shared libraries cost
 # 300-650 ms to load, OpenVDB's about 100 ms, the rest together a few ms (docs/GPU.md, "Start-up").
 #   vxp              inspect, render, bench, the module loader; the format, the GL runtime, OBJ/PLY/STL/OFF import
@@ -32,6 +32,23 @@ add_subdirectory(bench)
 #   vxp-image.so     frame_output.cpp and texture.cpp with OpenImageIO
 #   vxp-gltf.so      import_gltf.cpp with tinygltf and Draco
 # The modules sit beside vxp in the build tree and in ${CMAKE_INSTALL_LIBDIR}/vxp once installed.
+# Sanitizer builds link every command into vxp, as before the split, and build no module: each module holds its own
+# copy of the static libraries the front end links too (formats, CLI11, json), whose globals AddressSanitizer's
+# ODR check would see twice, and the bundle that needs the split is a Release build. Behaviour is the same.
+option(VXP_LINKED_MODULES "Link every command into vxp instead of loading modules (on in sanitizer builds)" OFF)
+if(VXP_SANITIZE OR VXP_FUZZ OR VXP_TSAN)
+  set(VXP_LINKED_MODULES ON CACHE BOOL "Link every command into vxp instead of loading modules" FORCE)
+endif()
+if(VXP_LINKED_MODULES)
+  add_executable(vxp
+    cli/main.cpp cli/global_options.cpp cli/command_inspect.cpp cli/command_render.cpp cli/command_bench.cpp
+    cli/view_options.cpp cli/pipeline_commands.cpp cli/command_voxelize.cpp cli/command_convert.cpp
+    cli/command_batch.cpp cli/batch_cli.cpp cli/command_package_stages.cpp cli/stage_options.cpp)
+  target_link_libraries(vxp PRIVATE vxp_batch vxp_inspect vxp_package_stages vxp_voxelize vxp_runtime vxp_render_tools
+                        vxp_bench vxp_mesh_import vxp_tool_common CLI11::CLI11 vxp_warnings)
+  target_compile_definitions(vxp PRIVATE VXP_LINKED_MODULES VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  install(TARGETS vxp)
+else()
 file(RELATIVE_PATH VXP_MODULE_INSTALL_SUBDIR "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}/vxp")
 add_library(vxp_module_loader STATIC cli/modules/module_loader.cpp)
 target_include_directories(vxp_module_loader PUBLIC ${PROJECT_SOURCE_DIR})
@@ -61,6 +78,7 @@ set_target_properties(vxp_gltf_module PROPERTIES PREFIX "" OUTPUT_NAME vxp-gltf)
 
 add_library(vxp_pipeline_module MODULE
   cli/modules/pipeline_module.cpp
+  cli/pipeline_commands.cpp
   cli/global_options.cpp
   cli/command_voxelize.cpp
   cli/command_convert.cpp
@@ -94,5 +112,7 @@ target_compile_definitions(vxp PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(vxp vxp_pipeline_module vxp_image_module vxp_gltf_module)
 install(TARGETS vxp)
 install(TARGETS vxp_pipeline_module vxp_image_module vxp_gltf_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/vxp)
+
+endif()
 
 set_source_files_properties(inspect/inspect.cpp PROPERTIES COMPILE_OPTIONS "${VXP_OPENMESH_COLOR_FLAGS}")

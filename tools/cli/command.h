@@ -26,5 +26,8 @@ void add_batch_command(CLI::App& app, const GlobalOptions& global);
 void add_inspect_command(CLI::App& app, const GlobalOptions& global);
 void add_render_command(CLI::App& app, const GlobalOptions& global);
 void add_bench_command(CLI::App& app, const GlobalOptions& global);
+// voxelize, build-svo, extract-lod-points, bake-lookup, simplify-proxy, convert and batch (pipeline_commands.cpp):
+// in vxp-pipeline.so (modules/pipeline_module_api.h), or linked into vxp in a sanitizer build.
+void add_pipeline_commands(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace vxp::cli

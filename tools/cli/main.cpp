@@ -36,10 +36,14 @@ Needs needs_of(int argc, char** argv) {
   return help ? Needs::everything_for_help : Needs::core;
 }
 
-void add_pipeline_commands(CLI::App& app, const vxp::cli::GlobalOptions& global) {
+void load_pipeline_commands(CLI::App& app, const vxp::cli::GlobalOptions& global) {
+#ifdef VXP_LINKED_MODULES
+  vxp::cli::add_pipeline_commands(app, global);  // a sanitizer build: every command linked in
+#else
   const auto& module =
       reinterpret_cast<const vxp::modules::PipelineModule&>(vxp::modules::load_module(vxp::modules::kPipelineModule));
   module.add_commands(app, global);
+#endif
 }
 
 }  // namespace
@@ -60,12 +64,12 @@ int main(int argc, char** argv) {
   try {
     switch (needs_of(argc, argv)) {
       case Needs::pipeline:
-        add_pipeline_commands(app, global);
+        load_pipeline_commands(app, global);
         break;
       case Needs::everything_for_help:
         // Help without the module still lists the front end's commands, and says what is missing.
         try {
-          add_pipeline_commands(app, global);
+          load_pipeline_commands(app, global);
         } catch (const vxp::Error& e) {
           app.footer(std::string("Not available here: ") + e.what());
         }

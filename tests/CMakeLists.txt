@@ -91,3 +91,42 @@ vxp_add_test(hardening_tests LABEL hardening
   LIBS vxp_render_tools vxp_package_stages vxp_mesh_import vxp_inspect zstd::libzstd_shared)
 # The fuzz regression inputs (tests/fuzz/regressions) are read from the source tree.
 target_compile_definitions(hardening_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The GPU bundle (scripts/gpu-bundle, docs/GPU.md, issue 22): builds with modules only (not the sanitizer builds,
+# which link every command into vxp; the bundle is a Release build, and a sanitizer runtime would have to travel).
+if(NOT VXP_LINKED_MODULES)
+# gl-probe: the GL vendor, renderer, version, extensions and sparse page sizes of a machine, as JSON.
+add_executable(gl-probe bundle/gl_probe.cpp)
+target_link_libraries(gl-probe PRIVATE vxp_runtime nlohmann_json::nlohmann_json vxp_warnings)
+target_link_options(gl-probe PRIVATE -Wl,--as-needed)
+# gl-tests: the GL suites (runtime, render, batching) in one binary that links no pipeline: the packages they
+# render come from $VXP_TEST_PACKAGES (render_support.cpp), which the bundle script fills by running the suites
+# here, and PNG/EXR, textures and glTF would forward to the image and glTF modules, which the bundle does not
+# carry. Not a ctest (it needs that folder); the bundle's gpu-check runs it. The analytic meshes' voxel-set helper, the one
+# function of theirs that calls OpenVDB, is dropped at link time (sections), so OpenVDB's headers are needed to
+# compile it but not its library to link.
+# Its sources are the three suites' own, read from their targets, so that it follows them.
+set(VXP_GL_TEST_SOURCES)
+foreach(suite runtime_tests render_tests batching_tests)
+  get_target_property(suite_sources ${suite} SOURCES)
+  list(APPEND VXP_GL_TEST_SOURCES ${suite_sources})
+endforeach()
+list(REMOVE_DUPLICATES VXP_GL_TEST_SOURCES)
+add_executable(gl-tests ${VXP_GL_TEST_SOURCES}
+  $<TARGET_OBJECTS:vxp_image_forwarding> $<TARGET_OBJECTS:vxp_gltf_forwarding>)
+target_include_directories(gl-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_include_directories(gl-tests SYSTEM PRIVATE $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_INCLUDE_DIRECTORIES>
+                           $<TARGET_PROPERTY:TBB::tbb,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(gl-tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VXP_TEST_CARRIED_PACKAGES_ONLY
+                           $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_COMPILE_DEFINITIONS>)
+target_compile_options(gl-tests PRIVATE -ffunction-sections -fdata-sections)
+target_link_libraries(gl-tests PRIVATE vxp_test_support vxp_render_tools vxp_bench vxp_mesh_import vxp_svo vxp_runtime
+                      vxp_module_loader GTest::gtest_main vxp_warnings)
+target_link_options(gl-tests PRIVATE -Wl,--gc-sections -Wl,--as-needed)
+# The bundle's file list against what its programs need, and the front end's structure (no heavy library, no module
+# for --version and inspect): tests/bundle/bundle_closure_test.sh. Label `bundle` (scripts/test runs every label).
+add_test(NAME Bundle.EveryLibraryTheProgramsNeedIsInTheBundle
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/bundle_closure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/bundle-test $<TARGET_FILE:write_sample_package>)
+set_tests_properties(Bundle.EveryLibraryTheProgramsNeedIsInTheBundle PROPERTIES LABELS bundle TIMEOUT 120)
+endif()

@@ -1,5 +1,5 @@
 #version 450
-// The pre-pass targets' clear values inside a layer's rectangles (rect_clear.vert): no face (+inf, +inf, which MIN
+// The pre-pass targets' clear values inside a layer's rectangles (instance_rect.vert): no face (+inf, +inf, which MIN
 // blending keeps until a face is drawn) and no instance.
 layout(location = 0) out vec2 span;
 layout(location = 1) out uint instance_plus_one;

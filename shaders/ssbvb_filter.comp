@@ -11,9 +11,9 @@
 // of 8x8 tiles that covers their rectangles. The pre-pass says which instance's proxy covers the pixel; pixels of
 // another group's instance are left to that group's dispatch, and pixels no proxy covers get an empty slot (no
 // billboard of this layer reaches a pixel outside its rectangles, so stale slots there are never read). With
-// `append_filled` the first pixel to find a voxel appends itself to this group's part of the filled list, whose
-// indirect draw command is filled_draws[group_draw]: the billboard pass then draws each voxel found once, not once
-// per pixel (DESIGN.md, "Measured on these machines").
+// `append_filled` the first pixel to find a voxel appends itself to this group's part of the filled list, and counts
+// itself in its indirect draw command, filled_draws[group_draw] (as a vertex, or as an instance for pulled quads):
+// the billboard pass then draws each voxel found once, not once per pixel (DESIGN.md, "Measured on these machines").
 #include "pixel_ray.glsl"
 #include "lookup_march.glsl"
 #include "march_stats.glsl"
@@ -39,7 +39,9 @@ layout(std430, binding = BINDING_FILLED_DRAWS) buffer FilledDraws { DrawCommand 
 layout(std430, binding = BINDING_APPENDED_BITS) buffer AppendedPoints { uint appended_bits[]; };
 layout(std430, binding = BINDING_FILTER_TILES) readonly buffer FilterTiles { uvec2 filter_tiles[]; };
 layout(std430, binding = BINDING_FILLED_PIXELS) writeonly buffer FilledPixels { uint filled_pixels[]; };
-uniform bool append_filled;  // false for the paper's W x H draw, which reads every slot
+uniform bool append_filled;     // false for the paper's W x H draw, which reads every slot
+uniform bool count_instances;   // pulled quads: the draw counts instances (of 4 vertices each), not vertices
+uniform uint filled_base;       // where the group's part of the filled list starts
 uniform int tile_base;
 uniform int tile_count;
 uniform int group_begin;
@@ -95,9 +97,9 @@ void main() {
       uint n = first_bit + hit.point, bit = 1u << (n & 31u);
       first = (atomicOr(appended_bits[n >> 5], bit) & bit) == 0u;
     }
-    // first_vertex of the command is this group's part of the list (billboard.vert reads gl_VertexID).
     if (first) {
-      uint index = filled_draws[group_draw].first_vertex + atomicAdd(filled_draws[group_draw].vertex_count, 1u);
+      uint index = filled_base + (count_instances ? atomicAdd(filled_draws[group_draw].instance_count, 1u)
+                                                  : atomicAdd(filled_draws[group_draw].vertex_count, 1u));
       filled_pixels[index] = uint(slot);
     }
   }

@@ -1,20 +1,21 @@
 #version 450
-// The `raytrace` mode's G-buffer: the ray tracer found each pixel's voxel (its slot); this writes it with the same
-// surface as a billboard would, so the modes differ only in how they find the voxel. Drawn per instance, over the
-// instance's screen rectangle (the slots outside it may hold an earlier instance's voxels).
+// The voxel of each pixel's slot into the G-buffer, with the same surface a billboard gives it (voxel_surface.glsl):
+// the `raytrace` mode's G-buffer (the ray tracer fills the slots), and the SSBVB's billboards drawn by their slots
+// (RenderSettings::billboards_via slots): a billboard writes exactly the pixels whose slot holds its voxel, so
+// visiting those pixels gives the same G-buffer as rasterizing the billboards. Drawn over instance rectangles
+// (instance_rect.vert) with one level's points bound: a slot of another level (another group) is left alone.
 #include "pixel_ray.glsl"
 #include "gbuffer_outputs.glsl"
 #include "instance_table.glsl"
 #include "voxel_surface.glsl"
 #include "ssbvb_slot.glsl"
-uniform int resolve_instance;  // its entry in the frame's instance table
+uniform int group_begin;  // the instances whose slots this draw resolves: [group_begin, group_end)
+uniform int group_end;
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   uvec4 slot = slots[pixel.y * viewport_size.x + pixel.x];
-  if (slot.x == EMPTY_POINT) discard;
+  if (slot.x == EMPTY_POINT || slot.y < uint(group_begin) || slot.y >= uint(group_end)) discard;
   vec3 origin, direction;
-  instance_pixel_ray(uint(resolve_instance), gl_FragCoord.xy, origin, direction);
-  if (!write_voxel_surface(fetch_point(slot.x, slot_cell(slot)), origin, direction,
-                           placement_of(uint(resolve_instance))))
-    discard;
+  instance_pixel_ray(slot.y, gl_FragCoord.xy, origin, direction);
+  if (!write_voxel_surface(fetch_point(slot.x, slot_cell(slot)), origin, direction, placement_of(slot.y))) discard;
 }

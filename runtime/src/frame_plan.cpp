@@ -249,6 +249,7 @@ FramePlan plan_frame(const Scene& scene, const Camera& camera, const RenderSetti
   plan.view = object_matrices(camera, plan.depth, aspect, glm::dmat4(1));
   plan.view.view_to_object = glm::mat3(1.0f);
   plan.view.camera_object = glm::vec3(0.0f);
+  plan.camera_fov_y = camera.fov_y_degrees;
   if (settings.mode == RenderMode::mesh) return plan;
 
   const std::vector<PlannedInstance> nearest_first = drawn_instances(scene, camera, settings, streamer, plan);

@@ -79,6 +79,7 @@ struct FramePlan {
   // The camera's matrices with the identity object (rotation identity, eye at the origin): the uniforms of
   // pixel_ray.glsl for passes that map rays per instance (instance_table.glsl).
   ObjectMatrices view{};
+  double camera_fov_y = 40;                // degrees
   std::vector<PlannedInstance> instances;  // in drawing order, which is the frame's instance table
   std::vector<PlannedLayer> layers;
   std::vector<glm::uvec2> tiles;  // ssbvb: the filter's tiles, by tile coordinates

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <initializer_list>
 #include <span>
 #include <string>
@@ -91,6 +92,11 @@ void AppendedBits::clear(std::uint64_t bits) {
 }
 
 FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
+  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  llvmpipe = renderer && std::strstr(renderer, "llvmpipe");
+  GLfloat sizes[2] = {1, 1};
+  glGetFloatv(GL_POINT_SIZE_RANGE, sizes);
+  max_point_size = sizes[1];
   albedo = make_texture(GL_RGBA16F, w, h);
   position = make_texture(GL_RGBA32F, w, h);
   normal = make_texture(GL_RGBA16F, w, h);

@@ -39,6 +39,9 @@ struct FrameTargets {
   std::uint64_t bytes() const;
 
   int width, height;
+  // The driver: Mesa's llvmpipe (its measured choices, RenderSettings::billboards_via), its largest point size.
+  bool llvmpipe = false;
+  float max_point_size = 1;
   // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id; depth-stencil.
   unsigned albedo, position, normal, object, depth_stencil;
   unsigned smoothed, colour;  // the smoothing and shading passes' outputs

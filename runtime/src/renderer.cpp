@@ -33,10 +33,20 @@ constexpr NameTable<RenderMode, 4> kModeNames{{{RenderMode::ssbvb, "ssbvb"},
                                                {RenderMode::points, "points"},
                                                {RenderMode::raytrace, "raytrace"},
                                                {RenderMode::mesh, "mesh"}}};
+
+constexpr NameTable<BillboardsVia, 5> kBillboardNames{{{BillboardsVia::automatic, "auto"},
+                                                       {BillboardsVia::geometry_shader, "gs"},
+                                                       {BillboardsVia::sprites, "sprites"},
+                                                       {BillboardsVia::pulled, "pull"},
+                                                       {BillboardsVia::slots, "slots"}}};
 }  // namespace
 
 const char* to_string(RenderMode mode) { return name_of(kModeNames, mode); }
 RenderMode parse_render_mode(const std::string& text) { return parse_named(kModeNames, text, "render mode"); }
+const char* to_string(BillboardsVia via) { return name_of(kBillboardNames, via); }
+BillboardsVia parse_billboards_via(const std::string& text) {
+  return parse_named(kBillboardNames, text, "billboard method");
+}
 
 Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
   if (settings.width < 1 || settings.height < 1 || settings.width > kMaxImageSize || settings.height > kMaxImageSize)
@@ -123,6 +133,18 @@ void read_counters(const FrameContext& frame) {
   stats.mean_steps = march.marched ? double(steps) / march.marched : 0;
   stats.max_steps = march.steps_max;
   stats.billboards = billboards;
+  // Billboards drawn by their slots count as the voxels the filter found: one billboard each, as drawn otherwise.
+  if (frame.settings.mode == RenderMode::ssbvb && billboards_via(frame) == BillboardsVia::slots) {
+    if (frame.settings.draw_filled_slots_only) {
+      std::vector<gpu::DrawCommand> commands(filled_draw_commands(frame).size());
+      glGetNamedBufferSubData(frame.targets.draws, 0, GLsizeiptr(commands.size() * sizeof(gpu::DrawCommand)),
+                              commands.data());
+      stats.billboards = 0;
+      for (const gpu::DrawCommand& c : commands) stats.billboards += c.vertex_count;
+    } else {
+      stats.billboards = stats.slots_filled;
+    }
+  }
   // Instances of which no pre-pass fragment survived the occlusion test.
   if (frame.settings.mode == RenderMode::ssbvb && !frame.plan.instances.empty()) {
     std::vector<std::uint32_t> seen(frame.plan.instances.size());

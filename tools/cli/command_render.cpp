@@ -52,6 +52,7 @@ struct RenderOptions {
   std::string reference;
   bool compare = false;
   std::string billboards = "filled";
+  std::string billboards_via = "auto";
   std::string smooth = "on";
   float smooth_max = 2.0f;
   float smooth_min_distance = 0.0f;
@@ -113,6 +114,7 @@ RenderSettings settings_from(const RenderOptions& o) {
   if (o.billboards != "filled" && o.billboards != "all")
     throw Error(ErrorKind::usage, "--billboards '" + o.billboards + "': expected filled or all");
   s.draw_filled_slots_only = o.billboards == "filled";
+  s.billboards_via = parse_billboards_via_option("--billboards-via", o.billboards_via);
   if (o.smooth != "on" && o.smooth != "off")
     throw Error(ErrorKind::usage, "--smooth '" + o.smooth + "': expected on or off");
   s.smoothing = o.smooth == "on";
@@ -380,6 +382,10 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--lookup", o->lookup, "Lookup back end: auto, sparse or paged")->capture_default_str();
   sub->add_option("--billboards", o->billboards,
                   "ssbvb: draw the filled slots (compacted by the filter) or all W x H slots (the paper's draw)")
+      ->capture_default_str();
+  sub->add_option("--billboards-via", o->billboards_via,
+                  "How billboards are drawn: auto (what was measured fastest on this driver), gs (the paper's geometry "
+                  "shader), sprites, pull (quads from the vertex shader) or slots (ssbvb: a fragment per slot)")
       ->capture_default_str();
   sub->add_option("--reference", o->reference, "The source mesh (for --mode mesh and --compare)");
   sub->add_flag("--compare", o->compare, "Also render --reference from the same camera and report the error");

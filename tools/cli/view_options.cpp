@@ -67,4 +67,8 @@ LookupBackend parse_lookup(const std::string& option, const std::string& text) {
   return named(option, [&] { return parse_lookup_backend(text); });
 }
 
+BillboardsVia parse_billboards_via_option(const std::string& option, const std::string& text) {
+  return named(option, [&] { return parse_billboards_via(text); });
+}
+
 }  // namespace vxp::cli

@@ -18,8 +18,9 @@ std::pair<int, int> parse_image_size(const std::string& option, const std::strin
 // naming `option` and the text.
 Camera parse_orbit(const std::string& option, const std::string& text, const Sphere& around, double fov_y_degrees);
 
-// parse_render_mode and parse_lookup_backend, their errors prefixed with `option`.
+// parse_render_mode, parse_lookup_backend and parse_billboards_via, their errors prefixed with `option`.
 RenderMode parse_mode(const std::string& option, const std::string& text);
 LookupBackend parse_lookup(const std::string& option, const std::string& text);
+BillboardsVia parse_billboards_via_option(const std::string& option, const std::string& text);
 
 }  // namespace vxp::cli

@@ -2,6 +2,12 @@
 
 #include <epoxy/gl.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <glm/trigonometric.hpp>
+
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/gpu_point_cloud.h"
 #include "vxp/runtime/voxel_object.h"
@@ -9,10 +15,27 @@
 namespace vxp {
 
 namespace {
-// The program, bound with the G-buffer and the voxel stencil, dropping voxels facing away beyond `backface_cos`,
-// its ids from `id_source` (billboard.vert).
-const ShaderProgram& use_billboards(const FrameContext& frame, float backface_cos, int id_source) {
-  const ShaderProgram& p = frame.programs.get({"billboard.vert", "billboard.geom", "billboard.frag"});
+
+const std::vector<std::string>& stages_of(BillboardsVia via) {
+  static const std::vector<std::string> gs{"billboard.vert", "billboard.geom", "billboard.frag"},
+      sprites{"billboard_sprite.vert", "billboard.frag"}, pulled{"billboard_pulled.vert", "billboard.frag"},
+      slots{"instance_rect.vert", "voxel_resolve.frag"};
+  switch (via) {
+    case BillboardsVia::sprites:
+      return sprites;
+    case BillboardsVia::pulled:
+      return pulled;
+    case BillboardsVia::slots:
+      return slots;
+    default:
+      return gs;
+  }
+}
+
+// The program of `via`, bound with the G-buffer and the voxel stencil, dropping voxels facing away beyond
+// `backface_cos`, its points from `id_source` (billboard_extent.glsl).
+const ShaderProgram& use_billboards(const FrameContext& frame, BillboardsVia via, float backface_cos, int id_source) {
+  const ShaderProgram& p = frame.programs.get(stages_of(via));
   const FrameTargets& t = frame.targets;
   bind_gbuffer_for_voxels(t);
   p.use();
@@ -22,6 +45,7 @@ const ShaderProgram& use_billboards(const FrameContext& frame, float backface_co
   glUniform1i(p.uniform("id_source"), id_source);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_BILLBOARD_STATS, t.billboard_stats);
   glBindVertexArray(t.empty_vertex_array);
+  if (via == BillboardsVia::sprites) glEnable(GL_PROGRAM_POINT_SIZE);
   return p;
 }
 
@@ -33,42 +57,125 @@ const GpuPointCloud& bind_points(const FrameContext& frame, const ShaderProgram&
   points.bind(p);
   return points;
 }
+
+// Whether point sprites draw the billboards of `group` whole: each is at most the driver's largest point size, and
+// no rectangle touches the viewport's edge (GL clips a point by its centre).
+bool sprites_fit(const FrameContext& frame, const PlannedGroup& group) {
+  const FrameTargets& t = frame.targets;
+  const double pixels_per_tan = t.height / (2 * std::tan(glm::radians(double(frame.plan.camera_fov_y)) / 2));
+  for (std::uint32_t k = group.instances.begin; k < group.instances.end; ++k) {
+    const PlannedInstance& p = frame.plan.instances[k];
+    if (p.rect.x == 0 || p.rect.y == 0 || p.rect.z == t.width || p.rect.w == t.height || p.distance <= 0) return false;
+    // A cube's diagonal at the instance's nearest point, in pixels, and the billboard's margin.
+    const double pixels = std::sqrt(3.0) * p.instance->cell_size_world(p.level) / p.distance * pixels_per_tan + 2;
+    if (pixels >= t.max_point_size) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+BillboardsVia billboards_via(const FrameContext& frame) {
+  BillboardsVia via = frame.settings.billboards_via;
+  if (via == BillboardsVia::automatic)
+    // Measured on llvmpipe (docs/BENCHMARKS.md, "Billboards"): its geometry stage runs in software, and the slots
+    // cost a fragment per covered pixel. Elsewhere the paper's geometry shader, until measured there.
+    via = frame.targets.llvmpipe && frame.settings.mode == RenderMode::ssbvb ? BillboardsVia::slots
+                                                                             : BillboardsVia::geometry_shader;
+  // Only the SSBVB has slots.
+  if (via == BillboardsVia::slots && frame.settings.mode != RenderMode::ssbvb) via = BillboardsVia::geometry_shader;
+  return via;
+}
+
+std::vector<gpu::DrawCommand> filled_draw_commands(const FrameContext& frame) {
+  // Pulled quads count the voxels found as instances of a strip of 4 vertices, placed by the vertex shader.
+  const bool pulled = billboards_via(frame) == BillboardsVia::pulled;
+  std::vector<gpu::DrawCommand> commands;
+  for (const PlannedLayer& layer : frame.plan.layers)
+    for (const PlannedGroup& group : layer.groups)
+      commands.push_back(pulled ? gpu::DrawCommand{4, 0, 0, 0} : gpu::DrawCommand{0, 1, group.filled_base, 0});
+  return commands;
+}
 
 void draw_ssbvb_billboards(const FrameContext& frame, const PlannedLayer& layer) {
   const FramePlan& plan = frame.plan;
+  const FrameTargets& t = frame.targets;
+  const BillboardsVia via = billboards_via(frame);
   const bool filled_only = frame.settings.draw_filled_slots_only;
+  const int id_source = filled_only ? 2 : 1;
   // A slot's voxel is visible by construction: dropping it as back-facing would open a hole (an eye inside an
   // object sees nothing but back faces).
-  const ShaderProgram& p = use_billboards(frame, -2.0f, filled_only ? 2 : 1);
+  const ShaderProgram& p = use_billboards(frame, via, -2.0f, id_source);
+  const ShaderProgram* gs =
+      via == BillboardsVia::sprites ? &frame.programs.get(stages_of(BillboardsVia::geometry_shader)) : nullptr;
   frame.timer.begin("billboards");
-  if (filled_only) {
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, frame.targets.draws);
-    for (const PlannedGroup& g : layer.groups) {
-      bind_points(frame, p, plan.instances[g.instances.begin]);
-      glDrawArraysIndirect(GL_POINTS, reinterpret_cast<const void*>(std::uintptr_t(g.draw) * DRAW_COMMAND_BYTES));
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, t.draws);
+  for (const PlannedGroup& g : layer.groups) {
+    const PlannedInstance& first = plan.instances[g.instances.begin];
+    const void* command = reinterpret_cast<const void*>(std::uintptr_t(g.draw) * DRAW_COMMAND_BYTES);
+    if (via == BillboardsVia::slots) {
+      bind_points(frame, p, first);
+      glUniform1i(p.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
+      glUniform1i(p.uniform("group_begin"), static_cast<GLint>(g.instances.begin));
+      glUniform1i(p.uniform("group_end"), static_cast<GLint>(g.instances.end));
+      glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(g.instances.end - g.instances.begin));
+      continue;
     }
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
-  } else {
-    // An instance a layer with the W x H draw (frame_plan.h).
-    bind_points(frame, p, plan.instances[layer.instances.begin]);
-    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(std::uint64_t(frame.targets.width) * frame.targets.height));
+    // Sprites where they fit, else the geometry shader (the same billboards).
+    const ShaderProgram& q = gs && !sprites_fit(frame, g) ? *gs : p;
+    if (&q != &p) {
+      q.use();
+      set_object_uniforms(q, plan.view, t.width, t.height);
+      set_uniform(q, "backface_cos", -2.0f);
+      glUniform1i(q.uniform("count_billboards"), frame.settings.stats);
+      glUniform1i(q.uniform("id_source"), id_source);
+    }
+    bind_points(frame, q, first);
+    const GLenum primitive = via == BillboardsVia::pulled ? GL_TRIANGLE_STRIP : GL_POINTS;
+    if (via == BillboardsVia::pulled) glUniform1i(q.uniform("first_point"), filled_only ? GLint(g.filled_base) : 0);
+    if (filled_only)
+      glDrawArraysIndirect(primitive, command);
+    else if (via == BillboardsVia::pulled)  // an instance a layer with the W x H draw (frame_plan.h)
+      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(std::uint64_t(t.width) * t.height));
+    else
+      glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(std::uint64_t(t.width) * t.height));
+    if (&q != &p) p.use();
   }
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+  glDisable(GL_PROGRAM_POINT_SIZE);
   frame.timer.end();
   check_gl("billboard pass");
 }
 
 void draw_point_billboards(const FrameContext& frame, const PlannedLayer& layer) {
+  const BillboardsVia via = billboards_via(frame);
   // Among all points, most back-facing ones are hidden, and dropping them saves fragment work.
-  const ShaderProgram& p = use_billboards(frame, frame.settings.backface_cos, 0);
+  const ShaderProgram& p = use_billboards(frame, via, frame.settings.backface_cos, 0);
+  const ShaderProgram* gs =
+      via == BillboardsVia::sprites ? &frame.programs.get(stages_of(BillboardsVia::geometry_shader)) : nullptr;
   frame.timer.begin("billboards");
   for (const PlannedGroup& g : layer.groups) {
-    const GpuPointCloud& points = bind_points(frame, p, frame.plan.instances[g.instances.begin]);
-    glUniform1i(p.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
-    if (points.size() > 0)
-      glDrawArraysInstanced(GL_POINTS, 0, static_cast<GLsizei>(points.size()),
-                            static_cast<GLsizei>(g.instances.end - g.instances.begin));
+    const ShaderProgram& q = gs && !sprites_fit(frame, g) ? *gs : p;
+    if (&q != &p) {
+      q.use();
+      set_object_uniforms(q, frame.plan.view, frame.targets.width, frame.targets.height);
+      set_uniform(q, "backface_cos", frame.settings.backface_cos);
+      glUniform1i(q.uniform("count_billboards"), frame.settings.stats);
+      glUniform1i(q.uniform("id_source"), 0);
+    }
+    const GpuPointCloud& points = bind_points(frame, q, frame.plan.instances[g.instances.begin]);
+    glUniform1i(q.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
+    const auto copies = static_cast<GLsizei>(g.instances.end - g.instances.begin);
+    if (points.size() > 0 && via == BillboardsVia::pulled) {
+      glUniform1i(q.uniform("first_point"), 0);
+      glUniform1i(q.uniform("point_count"), static_cast<GLint>(points.size()));
+      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(points.size()) * copies);
+    } else if (points.size() > 0) {
+      glDrawArraysInstanced(GL_POINTS, 0, static_cast<GLsizei>(points.size()), copies);
+    }
+    if (&q != &p) p.use();
   }
+  glDisable(GL_PROGRAM_POINT_SIZE);
   frame.timer.end();
   check_gl("points pass");
 }

@@ -8,7 +8,7 @@
 namespace vxp {
 
 void draw_proxy_prepass(const FrameContext& frame, const PlannedLayer& layer) {
-  const ShaderProgram& clear = frame.programs.get({"rect_clear.vert", "rect_clear.frag"});
+  const ShaderProgram& clear = frame.programs.get({"instance_rect.vert", "rect_clear.frag"});
   const ShaderProgram& pre = frame.programs.get({"proxy_prepass.vert", "proxy_prepass.frag"});
   const FrameTargets& t = frame.targets;
   frame.timer.begin("proxy");

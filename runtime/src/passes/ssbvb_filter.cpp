@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "billboards.h"
 #include "vxp/runtime/gl_check.h"
 #include "vxp/runtime/gpu_lookup_table.h"
 #include "vxp/runtime/voxel_object.h"
@@ -14,9 +15,7 @@ namespace vxp {
 void upload_filter_work(const FrameContext& frame) {
   const FramePlan& plan = frame.plan;
   const FrameTargets& t = frame.targets;
-  std::vector<gpu::DrawCommand> commands;
-  for (const PlannedLayer& layer : plan.layers)
-    for (const PlannedGroup& group : layer.groups) commands.push_back({0, 1, group.filled_base, 0});
+  const std::vector<gpu::DrawCommand> commands = filled_draw_commands(frame);
   FrameTargets::fill(t.tiles, plan.tiles.data(), plan.tiles.size() * sizeof(glm::uvec2));
   FrameTargets::fill(t.draws, commands.data(), commands.size() * sizeof(gpu::DrawCommand));
   const std::vector<std::uint32_t> unseen(plan.instances.size(), 0);
@@ -53,6 +52,8 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
     lookup.bind(filter);
     glUniform1i(filter.uniform("count_steps"), frame.settings.stats);
     glUniform1i(filter.uniform("append_filled"), frame.settings.draw_filled_slots_only);
+    glUniform1i(filter.uniform("count_instances"), billboards_via(frame) == BillboardsVia::pulled);
+    glUniform1ui(filter.uniform("filled_base"), g.filled_base);
     glUniform1i(filter.uniform("tile_base"), static_cast<GLint>(g.tile_base));
     glUniform1i(filter.uniform("tile_count"), static_cast<GLint>(g.tile_count));
     glUniform1i(filter.uniform("group_begin"), static_cast<GLint>(g.instances.begin));

@@ -32,7 +32,7 @@ void run_svo_raytrace(const FrameContext& frame, std::uint32_t index) {
 }
 
 void draw_voxel_resolve(const FrameContext& frame, std::uint32_t index) {
-  const ShaderProgram& p = frame.programs.get({"fullscreen.vert", "voxel_resolve.frag"});
+  const ShaderProgram& p = frame.programs.get({"instance_rect.vert", "voxel_resolve.frag"});
   const FrameTargets& t = frame.targets;
   const PlannedInstance& instance = frame.plan.instances[index];
   const GpuPointCloud& points = instance.instance->object->points(instance.level);
@@ -42,13 +42,11 @@ void draw_voxel_resolve(const FrameContext& frame, std::uint32_t index) {
   p.use();
   points.bind(p);
   set_object_uniforms(p, frame.plan.view, t.width, t.height);
-  glUniform1i(p.uniform("resolve_instance"), static_cast<GLint>(index));
-  // Only the rectangle: the slots outside it may hold an earlier instance's ids.
-  const glm::ivec4& rect = instance.rect;
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(rect.x, rect.y, rect.z - rect.x, rect.w - rect.y);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  glDisable(GL_SCISSOR_TEST);
+  // Only the rectangle: the slots outside it may hold an earlier instance's voxels.
+  glUniform1i(p.uniform("instance_base"), static_cast<GLint>(index));
+  glUniform1i(p.uniform("group_begin"), static_cast<GLint>(index));
+  glUniform1i(p.uniform("group_end"), static_cast<GLint>(index + 1));
+  glDrawArrays(GL_TRIANGLES, 0, 6);
   frame.timer.end();
   check_gl("resolve pass");
 }

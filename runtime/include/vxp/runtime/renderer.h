@@ -31,7 +31,15 @@ class ProgramCache;
 struct FrameTargets;
 
 enum class RenderMode { ssbvb, points, raytrace, mesh };
+// How billboards are drawn (paper 3.2): the paper's geometry shader, point sprites, quads pulled by the vertex
+// shader, or (ssbvb only) by their slots: a billboard writes exactly the pixels whose SSBVB slot holds its voxel,
+// so one fragment per such pixel over the layer's rectangles gives the same G-buffer. `automatic` picks per
+// driver what was measured fastest there (docs/BENCHMARKS.md, "Billboards").
+enum class BillboardsVia { automatic, geometry_shader, sprites, pulled, slots };
 const char* to_string(RenderMode mode);
+const char* to_string(BillboardsVia via);
+// "auto", "gs", "sprites", "pull" or "slots"; throws vxp::Error (usage) naming the text otherwise.
+BillboardsVia parse_billboards_via(const std::string& text);
 // Throws vxp::Error (usage) for anything but ssbvb, points, raytrace, mesh.
 RenderMode parse_render_mode(const std::string& text);
 
@@ -54,6 +62,7 @@ struct RenderSettings {
   // indirect draw) rather than a point per pixel that the geometry shader drops when empty (the paper's
   // W x H draw, which draws a voxel found by k pixels k times). Same G-buffer either way.
   bool draw_filled_slots_only = true;
+  BillboardsVia billboards_via = BillboardsVia::automatic;
   bool smoothing = true;
   float smooth_max = 2.0f;           // MaxI of Eq. 1: the tap spacing for the nearest objects, pixels
   float smooth_min_distance = 0.0f;  // MinDist of Eq. 1, in bounding radii of the object

@@ -1,7 +1,6 @@
 #version 450
-// Clears the proxy pre-pass targets over the screen rectangles of a layer of instances (one instanced draw
-// instead of a scissored clear per instance): two triangles over instance (instance_base + gl_InstanceID)'s
-// rectangle.
+// Two triangles over the screen rectangle of instance (instance_base + gl_InstanceID) of the frame's instance
+// table: one instanced draw covers every rectangle of a layer (the pre-pass's clear, the slots' resolve).
 #include "pixel_ray.glsl"
 #include "instance_table.glsl"
 uniform int instance_base;

@@ -5,6 +5,7 @@
 #include "instance_table.glsl"
 #include "voxel_surface.glsl"
 #include "ssbvb_slot.glsl"
+#include "screen_tiles.glsl"
 // The point id and cell alone: passing the decoded point as flat varyings makes llvmpipe's geometry stage slower
 // than decoding the record again per fragment (measured: 290 ms against 86 ms per 1280x720 frame).
 flat in uint g_point;
@@ -15,11 +16,15 @@ void main() {
   // A pixel belongs to the voxel its own ray found first (its SSBVB slot). A neighbour's billboard reaching over it
   // would meet the same surface only at a tie, and ties would be won in draw order, which the filter's atomic
   // compaction does not fix: so the slot decides, and frames are the same every time.
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
   if (id_source != 0) {
-    uvec2 owner = slots[int(gl_FragCoord.y) * viewport_size.x + int(gl_FragCoord.x)].xy;
+    // Slots are this layer's only in the tiles where its filter found voxels.
+    if (hit_tiles[screen_tile(pixel)] != layer_stamp) discard;
+    uvec2 owner = slots[pixel.y * viewport_size.x + pixel.x].xy;
     if (owner != uvec2(g_point, g_instance)) discard;
   }
   vec3 origin, direction;
   instance_pixel_ray(g_instance, gl_FragCoord.xy, origin, direction);
   if (!write_voxel_surface(fetch_point(g_point, g_cell), origin, direction, placement_of(g_instance))) discard;
+  drawn_tiles[screen_tile(pixel)] = 1u;
 }

@@ -4,7 +4,7 @@
 #include "gpu_contracts.glsl"
 layout(binding = UNIT_GBUFFER_FIRST) uniform sampler2D gbuffer_albedo;
 layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D gbuffer_position;
-layout(binding = UNIT_GBUFFER_FIRST + 2) uniform sampler2D gbuffer_normal;  // the smoothed normals
+layout(binding = UNIT_GBUFFER_THIRD) uniform sampler2D gbuffer_normal;  // the smoothed normals
 const int MAX_LIGHTS = 4;  // renderer.h kMaxLights
 uniform int light_count;
 uniform vec3 light_direction[MAX_LIGHTS];  // view space, towards the light, unit

@@ -3,11 +3,13 @@
 //   1 position RGBA32F  view-space position (camera at the origin), w = linear depth (-z)
 //   2 normal   RGBA16F  view-space unit normal, w = what drew it: 1 voxel, 0.5 triangle, 0 nothing
 //   3 object   R32UI    the object id of the instance or mesh (0xFFFFFFFF nothing): picking, per-object shading
+//   4 smoothing RG32F   voxels: Eq. 1's distance unit and depth tolerance of their instance (0 elsewhere)
 // The stencil says the same as normal.w (2 voxel, 1 triangle) for the passes that test it (paper 5.3).
 layout(location = 0) out vec4 gbuffer_albedo;
 layout(location = 1) out vec4 gbuffer_position;
 layout(location = 2) out vec4 gbuffer_normal;
 layout(location = 3) out uint gbuffer_object;
+layout(location = 4) out vec2 gbuffer_smoothing;
 uniform uint object_id;
 
 const float GBUFFER_VOXEL = 1.0;

@@ -22,10 +22,15 @@
 #define BINDING_SVO_NODES 14             // svo_traversal.glsl: (child_mask, first_child) per node
 #define BINDING_PROBE_CELLS 15           // lookup_probe.comp: cells in
 #define BINDING_PROBE_IDS 16             // lookup_probe.comp: ids out
+#define BINDING_PROXY_TILES 17           // screen_tiles.glsl: tiles a layer's proxy covers (its stamp)
+#define BINDING_HIT_TILES 18             // screen_tiles.glsl: tiles where a layer's filter found voxels (its stamp)
+#define BINDING_DRAWN_TILES 19           // screen_tiles.glsl: tiles the G-buffer got anything in this frame
 
 // Texture units.
-#define UNIT_GBUFFER_FIRST 0   // the screen-space passes' G-buffer inputs start here (0, 1, 2)
+#define UNIT_GBUFFER_FIRST 0   // the screen-space passes' G-buffer inputs: 0 normals (smoothing), albedo (shading)
 #define UNIT_GBUFFER_POSITION 1
+#define UNIT_GBUFFER_THIRD 2   // smoothing: its parameters; shading: the smoothed normals
+#define UNIT_GBUFFER_OBJECT 3  // smoothing: the object ids
 #define UNIT_POINT_SURFACE 3   // point_fetch.glsl: the level's points, buffer textures
 #define UNIT_POINT_COLOUR 4
 #define UNIT_POINT_MATERIAL 5
@@ -37,7 +42,7 @@
 #define IMAGE_PROXY_INSTANCE 1  // and the instance of the proxy there
 
 // std430 layouts (bytes).
-#define FRAME_INSTANCE_BYTES 224  // instance_table.glsl FrameInstance
+#define FRAME_INSTANCE_BYTES 240  // instance_table.glsl FrameInstance
 #define DRAW_COMMAND_BYTES 16     // an indirect glDrawArrays command
 #define MARCH_STATS_BYTES 32      // march_stats.glsl MarchStats
 #define DECODED_POINT_BYTES 64    // points_decode.comp DecodedPoint

@@ -9,6 +9,7 @@ struct FrameInstance {
   vec4 camera_object;    // xyz: the eye in normalized object space; w: the pre-pass occlusion margin
   vec4 tint;             // rgb: multiplies the albedo (linear)
   ivec4 rect;            // the screen rectangle [xy, zw) its passes stay inside
+  vec4 smoothing;        // x: Eq. 1's distance unit (its bounding radius), y: the smoothing's depth tolerance
   uvec4 ids;             // x: object id; y: first bit of its points in the appended-point bits (~0: none);
                          // z: 1 where the filter may start at the proxy's front face (trust_front_faces)
 };

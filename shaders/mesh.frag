@@ -1,5 +1,6 @@
 #version 450
 #include "gbuffer_outputs.glsl"
+#include "screen_tiles.glsl"
 in vec3 v_view;
 in vec3 v_normal;
 in vec3 v_colour;
@@ -11,4 +12,6 @@ void main() {
   gbuffer_position = vec4(v_view, -v_view.z);
   gbuffer_normal = vec4(n, GBUFFER_TRIANGLE);
   gbuffer_object = object_id;
+  gbuffer_smoothing = vec2(0.0);
+  drawn_tiles[screen_tile(ivec2(gl_FragCoord.xy))] = 1u;
 }

@@ -5,7 +5,7 @@
 //   target 1 (R32UI): 1 + the instance's index in the frame's instance table, so the filter knows whose ray to
 //            march (the instances of one layer have disjoint rectangles: one instance a pixel).
 // Fragments outside the instance's screen rectangle are dropped, and a fragment that survives the occlusion test
-// marks its instance as not hidden.
+// marks its instance as not hidden and its tile as one the filter must march (screen_tiles.glsl).
 //
 // Occlusion: instances are drawn nearest first, so the G-buffer already holds what lies in front. The proxy
 // encloses the instance's voxels, so where a face lies behind the G-buffer's depth no voxel on that pixel's ray
@@ -17,6 +17,7 @@ in vec3 v_view;
 uniform bool occlusion_test;
 #include "pixel_ray.glsl"
 #include "instance_table.glsl"
+#include "screen_tiles.glsl"
 layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D gbuffer_position;  // w: linear depth, 0 where nothing
 layout(location = 0) out vec2 span;
 layout(location = 1) out uint instance_plus_one;
@@ -37,6 +38,7 @@ void main() {
     if (drawn > 0.0 && depth > drawn + occlusion_margin) discard;
   }
   instance_seen[v_instance] = 1u;
+  proxy_tiles[screen_tile(pixel)] = layer_stamp;
   const float kNone = uintBitsToFloat(0x7F800000u);
   span = gl_FrontFacing ? vec2(depth, kNone) : vec2(kNone, -depth);
   instance_plus_one = uint(v_instance + 1);

@@ -8,9 +8,10 @@
 //
 // One dispatch per group of the frame plan (runtime/src/frame_plan.h): the instances [group_begin, group_end) of
 // the frame's instance table (one package at one level, in one layer of non-overlapping rectangles), over a list
-// of 8x8 tiles that covers their rectangles. The pre-pass says which instance's proxy covers the pixel; pixels of
-// another group's instance are left to that group's dispatch, and pixels no proxy covers get an empty slot (no
-// billboard of this layer reaches a pixel outside its rectangles, so stale slots there are never read). With
+// of 8x8 tiles that covers their rectangles, of which it marches only the tiles the pre-pass marked. The pre-pass
+// says which instance's proxy covers the pixel; pixels of another group's instance are left to that group's
+// dispatch, and pixels of a marked tile that no proxy covers get an empty slot. Slots are read only in the tiles
+// where the filter found a voxel (it marks them), so stale slots elsewhere are never read. With
 // `append_filled` the first pixel to find a voxel appends itself to this group's part of the filled list, and counts
 // itself in its indirect draw command, filled_draws[group_draw] (as a vertex, or as an instance for pulled quads):
 // the billboard pass then draws each voxel found once, not once per pixel (DESIGN.md, "Measured on these machines").
@@ -19,6 +20,7 @@
 #include "march_stats.glsl"
 #include "instance_table.glsl"
 #include "ssbvb_slot.glsl"
+#include "screen_tiles.glsl"
 
 layout(local_size_x = FILTER_TILE_PIXELS, local_size_y = FILTER_TILE_PIXELS) in;
 
@@ -52,7 +54,8 @@ void main() {
   uint tile = gl_WorkGroupID.y * uint(FILTER_TILES_PER_ROW) + gl_WorkGroupID.x;
   if (tile >= uint(tile_count)) return;
   ivec2 pixel = ivec2(filter_tiles[tile_base + int(tile)] * uint(FILTER_TILE_PIXELS) + gl_LocalInvocationID.xy);
-  if (any(greaterThanEqual(pixel, viewport_size))) return;
+  // A tile no proxy of this layer covers is left alone: the slots and billboards read no slot there.
+  if (any(greaterThanEqual(pixel, viewport_size)) || proxy_tiles[screen_tile(pixel)] != layer_stamp) return;
   int slot = pixel.y * viewport_size.x + pixel.x;
   int instance = int(imageLoad(proxy_instance, pixel).x) - 1;
   if (instance >= 0 && (instance < group_begin || instance >= group_end)) return;
@@ -90,6 +93,7 @@ void main() {
   if (count_steps) record_march(hit.steps, hit.point != LOOKUP_EMPTY);
   if (hit.point == LOOKUP_EMPTY) return;
   slots[slot] = make_slot(hit.point, uint(instance), uvec3(hit.cell));
+  hit_tiles[screen_tile(pixel)] = layer_stamp;
   if (append_filled) {
     uint first_bit = frame_instances[instance].ids.y;
     bool first = true;

@@ -15,13 +15,15 @@ struct VoxelPlacement {
   mat4 model_view;
   mat3 normal_to_view;
   uint object_id;
-  vec3 tint;  // linear, multiplies the point's colour
+  vec3 tint;       // linear, multiplies the point's colour
+  vec2 smoothing;  // Eq. 1's distance unit and depth tolerance
 };
 
 // Instance `i` of the frame's instance table.
 VoxelPlacement placement_of(uint i) {
   FrameInstance instance = frame_instances[i];
-  return VoxelPlacement(instance.model_view, instance.normal_to_view, instance.ids.x, instance.tint.rgb);
+  return VoxelPlacement(instance.model_view, instance.normal_to_view, instance.ids.x, instance.tint.rgb,
+                        instance.smoothing.xy);
 }
 
 // Writes the G-buffer for point `p` of `placement` at this fragment, whose pixel ray in the placement's
@@ -47,5 +49,6 @@ bool write_voxel_surface(VoxelPoint p, vec3 origin, vec3 direction, VoxelPlaceme
   gbuffer_position = vec4(view.xyz, -view.z);
   gbuffer_normal = vec4(normalize(placement.normal_to_view * p.normal), GBUFFER_VOXEL);
   gbuffer_object = placement.object_id;
+  gbuffer_smoothing = placement.smoothing;
   return true;
 }

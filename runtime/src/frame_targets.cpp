@@ -101,12 +101,14 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   position = make_texture(GL_RGBA32F, w, h);
   normal = make_texture(GL_RGBA16F, w, h);
   object = make_texture(GL_R32UI, w, h);
+  smoothing = make_texture(GL_RG32F, w, h);
   smoothed = make_texture(GL_RGBA16F, w, h);
   depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
   colour = make_texture(GL_RGBA8, w, h);
   proxy_span = make_texture(GL_RG32F, w, h);
   proxy_instance = make_texture(GL_R32UI, w, h);
-  gbuffer_fbo = make_framebuffer({albedo, position, normal, object}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
+  gbuffer_fbo =
+      make_framebuffer({albedo, position, normal, object, smoothing}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
   smooth_fbo = make_framebuffer({smoothed}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
   shade_fbo = make_framebuffer({colour}, 0, 0);
   prepass_fbo = make_framebuffer({proxy_span, proxy_instance}, 0, 0);
@@ -114,6 +116,15 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   ssbvb = make_buffer(pixels * SLOT_BYTES, GL_DYNAMIC_STORAGE_BIT);
   filled_pixels = make_buffer(pixels * 4, 0);
   march_stats = make_buffer(MARCH_STATS_BYTES, GL_DYNAMIC_STORAGE_BIT);
+  tiles_x = (w + 7) / 8;
+  tiles_y = (h + 7) / 8;
+  const std::uint64_t screen_tiles = std::uint64_t(tiles_x) * tiles_y;
+  proxy_tiles = make_buffer(screen_tiles * 4, GL_DYNAMIC_STORAGE_BIT);
+  hit_tiles = make_buffer(screen_tiles * 4, GL_DYNAMIC_STORAGE_BIT);
+  drawn_tiles = make_buffer(screen_tiles * 4, GL_DYNAMIC_STORAGE_BIT);
+  const std::uint32_t zero = 0;
+  for (GLuint b : {proxy_tiles, hit_tiles, drawn_tiles})
+    glClearNamedBufferData(b, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   billboard_stats = make_buffer(4, GL_DYNAMIC_STORAGE_BIT);
   // Per-frame buffers: refilled with glNamedBufferData, so not immutable storage.
   instances = make_buffer(0, 0);
@@ -125,12 +136,13 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
 }
 
 FrameTargets::~FrameTargets() {
-  const GLuint textures[] = {albedo,        position, normal,     object,        smoothed,
-                             depth_stencil, colour,   proxy_span, proxy_instance};
+  const GLuint textures[] = {albedo,   position, normal,     object,         smoothing,
+                             smoothed, colour,   proxy_span, proxy_instance, depth_stencil};
   glDeleteTextures(std::size(textures), textures);
   const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
   glDeleteFramebuffers(std::size(fbos), fbos);
-  const GLuint buffers[] = {ssbvb, filled_pixels, march_stats, billboard_stats, instances, instance_seen, tiles, draws};
+  const GLuint buffers[] = {ssbvb, filled_pixels, march_stats, billboard_stats, instances,  instance_seen,
+                            tiles, draws,         proxy_tiles, hit_tiles,       drawn_tiles};
   glDeleteBuffers(std::size(buffers), buffers);
   glDeleteVertexArrays(1, &empty_vertex_array);
 }
@@ -141,9 +153,10 @@ void FrameTargets::fill(unsigned buffer, const void* data, std::size_t bytes) {
 }
 
 std::uint64_t FrameTargets::bytes() const {
-  // 8+16+8+4+8+8+4 bytes of G-buffer, smoothing and colour targets a pixel, 8+4 of pre-pass targets, a slot and a
-  // filled-list entry.
-  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 4 + 8 + 4 + SLOT_BYTES + 4) + appended.bytes();
+  // 8+16+8+4+8+8+8+4 bytes of G-buffer, smoothing and colour targets a pixel, 8+4 of pre-pass targets, a slot and a
+  // filled-list entry; three words a tile.
+  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 8 + 4 + 8 + 4 + SLOT_BYTES + 4) +
+         std::uint64_t(tiles_x) * tiles_y * 12 + appended.bytes();
 }
 
 FrameImages FrameTargets::read() const {

@@ -42,16 +42,22 @@ struct FrameTargets {
   // The driver: Mesa's llvmpipe (its measured choices, RenderSettings::billboards_via), its largest point size.
   bool llvmpipe = false;
   float max_point_size = 1;
-  // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id; depth-stencil.
-  unsigned albedo, position, normal, object, depth_stencil;
+  // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id, smoothing parameters
+  // (shaders/gbuffer_outputs.glsl); depth-stencil.
+  unsigned albedo, position, normal, object, smoothing, depth_stencil;
   unsigned smoothed, colour;  // the smoothing and shading passes' outputs
   // The proxy pre-pass targets: the span of the proxy on each pixel's ray (nearest front face, farthest back
   // face), and the instance whose proxy it is.
   unsigned proxy_span, proxy_instance;
   unsigned gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo;
-  unsigned ssbvb;                                   // a slot per pixel (shaders/ssbvb_slot.glsl)
-  unsigned filled_pixels;                           // per voxel found, the pixel of the first slot that holds it
-  unsigned march_stats, billboard_stats;            // counters (FrameStats)
+  unsigned ssbvb;                         // a slot per pixel (shaders/ssbvb_slot.glsl)
+  unsigned filled_pixels;                 // per voxel found, the pixel of the first slot that holds it
+  unsigned march_stats, billboard_stats;  // counters (FrameStats)
+  // The screen's 8x8 tiles (shaders/screen_tiles.glsl): covered by a layer's proxy, holding its filter's voxels
+  // (both marked with the layer's stamp), drawn this frame (cleared each frame).
+  unsigned proxy_tiles, hit_tiles, drawn_tiles;
+  int tiles_x, tiles_y;
+  std::uint32_t stamp = 0;  // the stamp of the layer being drawn; one more for each layer ever drawn
   unsigned instances, instance_seen, tiles, draws;  // per frame: instance table, pre-pass survivors, filter tiles,
                                                     // indirect draws
   AppendedBits appended;                            // a bit per point of each instance of a layer

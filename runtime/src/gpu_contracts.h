@@ -20,12 +20,13 @@ struct FrameInstance {
   glm::vec4 camera_object;  // w: the pre-pass occlusion margin
   glm::vec4 tint;
   glm::ivec4 rect;
-  glm::uvec4 ids;  // x: object id, y: first appended-point bit (~0: none), z: trust front faces
+  glm::vec4 smoothing;  // x: Eq. 1's distance unit, y: the smoothing's depth tolerance
+  glm::uvec4 ids;       // x: object id, y: first appended-point bit (~0: none), z: trust front faces
 };
 static_assert(sizeof(FrameInstance) == FRAME_INSTANCE_BYTES);
 static_assert(offsetof(FrameInstance, normal_to_view) == 64 && offsetof(FrameInstance, view_to_object) == 112);
 static_assert(offsetof(FrameInstance, camera_object) == 160 && offsetof(FrameInstance, rect) == 192);
-static_assert(offsetof(FrameInstance, ids) == 208);
+static_assert(offsetof(FrameInstance, smoothing) == 208 && offsetof(FrameInstance, ids) == 224);
 
 // An indirect glDrawArrays command (ssbvb_filter.comp DrawCommand).
 struct DrawCommand {

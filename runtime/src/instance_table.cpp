@@ -23,6 +23,9 @@ void upload_instance_table(const FramePlan& plan, const FrameTargets& targets) {
     e.camera_object = glm::vec4(p.m.camera_object, static_cast<float>(2 * p.instance->cell_size_world(p.level)));
     e.tint = glm::vec4(p.instance->tint, 1.0f);
     e.rect = p.rect;
+    // Eq. 1 per instance: distances in units of its own bounding radius, taps within two of its cells in depth.
+    e.smoothing = glm::vec4(static_cast<float>(p.instance->source_bounds().radius),
+                            static_cast<float>(2 * p.instance->cell_size_world(p.level)), 0.0f, 0.0f);
     // z: whether the filter may start at the proxy's front face.
     e.ids = glm::uvec4(p.instance->id, p.appended_bit, p.back_faces ? 0u : 1u, 0);
   }

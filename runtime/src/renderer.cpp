@@ -86,6 +86,13 @@ void clear_gbuffer(const FrameContext& frame) {
   for (int i = 0; i < 3; ++i) glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, i, zero4);
   const GLuint no_object[4] = {kNoObject, 0, 0, 0};
   glClearNamedFramebufferuiv(t.gbuffer_fbo, GL_COLOR, 3, no_object);
+  glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, 4, zero4);
+  // Nothing drawn yet: the smoothing and shading passes run only on the tiles the G-buffer passes mark.
+  const std::uint32_t zero = 0;
+  glClearNamedBufferData(t.drawn_tiles, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_PROXY_TILES, t.proxy_tiles);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_HIT_TILES, t.hit_tiles);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_DRAWN_TILES, t.drawn_tiles);
   glClearNamedFramebufferfi(t.gbuffer_fbo, GL_DEPTH_STENCIL, 0, 0.0f, 0);  // reversed Z: 0 is infinitely far
   frame.timer.end();
 }
@@ -169,6 +176,7 @@ void count_gpu_bytes(const Scene& scene, const FrameTargets& targets, FrameStats
 void draw_ssbvb(const FrameContext& frame) {
   upload_filter_work(frame);
   for (const PlannedLayer& layer : frame.plan.layers) {
+    ++frame.targets.stamp;  // this layer's marks of its tiles (screen_tiles.glsl)
     // The paper's W x H draw reads every slot: the ones outside the layer's rectangle must be empty.
     if (!frame.settings.draw_filled_slots_only) {
       const std::uint32_t empty = EMPTY_POINT;

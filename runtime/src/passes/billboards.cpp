@@ -19,7 +19,7 @@ namespace {
 const std::vector<std::string>& stages_of(BillboardsVia via) {
   static const std::vector<std::string> gs{"billboard.vert", "billboard.geom", "billboard.frag"},
       sprites{"billboard_sprite.vert", "billboard.frag"}, pulled{"billboard_pulled.vert", "billboard.frag"},
-      slots{"instance_rect.vert", "voxel_resolve.frag"};
+      slots{"tile_quad.vert", "voxel_resolve.frag"};
   switch (via) {
     case BillboardsVia::sprites:
       return sprites;
@@ -32,17 +32,25 @@ const std::vector<std::string>& stages_of(BillboardsVia via) {
   }
 }
 
-// The program of `via`, bound with the G-buffer and the voxel stencil, dropping voxels facing away beyond
-// `backface_cos`, its points from `id_source` (billboard_extent.glsl).
-const ShaderProgram& use_billboards(const FrameContext& frame, BillboardsVia via, float backface_cos, int id_source) {
-  const ShaderProgram& p = frame.programs.get(stages_of(via));
+// Puts `p` in use with the uniforms every billboard program takes: dropping voxels facing away beyond
+// `backface_cos`, its points from `id_source` (billboard_extent.glsl), this layer's tile marks.
+void use_program(const FrameContext& frame, const ShaderProgram& p, float backface_cos, int id_source) {
   const FrameTargets& t = frame.targets;
-  bind_gbuffer_for_voxels(t);
   p.use();
   set_object_uniforms(p, frame.plan.view, t.width, t.height);
   set_uniform(p, "backface_cos", backface_cos);
   glUniform1i(p.uniform("count_billboards"), frame.settings.stats);
   glUniform1i(p.uniform("id_source"), id_source);
+  glUniform1ui(p.uniform("layer_stamp"), t.stamp);
+  glUniform2i(p.uniform("screen_size"), t.width, t.height);
+}
+
+// The program of `via` in use, bound with the G-buffer and the voxel stencil (use_program).
+const ShaderProgram& use_billboards(const FrameContext& frame, BillboardsVia via, float backface_cos, int id_source) {
+  const ShaderProgram& p = frame.programs.get(stages_of(via));
+  const FrameTargets& t = frame.targets;
+  bind_gbuffer_for_voxels(t);
+  use_program(frame, p, backface_cos, id_source);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_BILLBOARD_STATS, t.billboard_stats);
   glBindVertexArray(t.empty_vertex_array);
   if (via == BillboardsVia::sprites) glEnable(GL_PROGRAM_POINT_SIZE);
@@ -114,22 +122,19 @@ void draw_ssbvb_billboards(const FrameContext& frame, const PlannedLayer& layer)
     const PlannedInstance& first = plan.instances[g.instances.begin];
     const void* command = reinterpret_cast<const void*>(std::uintptr_t(g.draw) * DRAW_COMMAND_BYTES);
     if (via == BillboardsVia::slots) {
+      // A quad per tile of the group where its filter found voxels (tile_quad.vert).
       bind_points(frame, p, first);
-      glUniform1i(p.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
+      glUniform1i(p.uniform("tile_list"), 1);
+      glUniform1i(p.uniform("tile_base"), static_cast<GLint>(g.tile_base));
+      glUniform1i(p.uniform("marks"), 1);
       glUniform1i(p.uniform("group_begin"), static_cast<GLint>(g.instances.begin));
       glUniform1i(p.uniform("group_end"), static_cast<GLint>(g.instances.end));
-      glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(g.instances.end - g.instances.begin));
+      glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(g.tile_count));
       continue;
     }
     // Sprites where they fit, else the geometry shader (the same billboards).
     const ShaderProgram& q = gs && !sprites_fit(frame, g) ? *gs : p;
-    if (&q != &p) {
-      q.use();
-      set_object_uniforms(q, plan.view, t.width, t.height);
-      set_uniform(q, "backface_cos", -2.0f);
-      glUniform1i(q.uniform("count_billboards"), frame.settings.stats);
-      glUniform1i(q.uniform("id_source"), id_source);
-    }
+    if (&q != &p) use_program(frame, q, -2.0f, id_source);
     bind_points(frame, q, first);
     const GLenum primitive = via == BillboardsVia::pulled ? GL_TRIANGLE_STRIP : GL_POINTS;
     if (via == BillboardsVia::pulled) glUniform1i(q.uniform("first_point"), filled_only ? GLint(g.filled_base) : 0);
@@ -156,13 +161,7 @@ void draw_point_billboards(const FrameContext& frame, const PlannedLayer& layer)
   frame.timer.begin("billboards");
   for (const PlannedGroup& g : layer.groups) {
     const ShaderProgram& q = gs && !sprites_fit(frame, g) ? *gs : p;
-    if (&q != &p) {
-      q.use();
-      set_object_uniforms(q, frame.plan.view, frame.targets.width, frame.targets.height);
-      set_uniform(q, "backface_cos", frame.settings.backface_cos);
-      glUniform1i(q.uniform("count_billboards"), frame.settings.stats);
-      glUniform1i(q.uniform("id_source"), 0);
-    }
+    if (&q != &p) use_program(frame, q, frame.settings.backface_cos, 0);
     const GpuPointCloud& points = bind_points(frame, q, frame.plan.instances[g.instances.begin]);
     glUniform1i(q.uniform("instance_base"), static_cast<GLint>(g.instances.begin));
     const auto copies = static_cast<GLsizei>(g.instances.end - g.instances.begin);

@@ -1,6 +1,6 @@
 // Deferred shading (paper 3.3, 5.3 step 6; deferred_shading.frag): the lights and ambient of the settings, Lambert
 // or Blinn-Phong, on the G-buffer with the smoothed normals, into the sRGB colour target (alpha 0 where nothing
-// was drawn).
+// was drawn), over the tiles the G-buffer got anything in; the background elsewhere, cleared.
 #pragma once
 
 #include "pass_support.h"

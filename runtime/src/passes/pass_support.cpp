@@ -29,6 +29,7 @@ void set_object_uniforms(const ShaderProgram& p, const ObjectMatrices& m, int wi
   set_uniform(p, "camera_normalized", m.camera_object);
   set_uniform(p, "ray_t_near", m.ray_t_near);
   glUniform2i(p.uniform("viewport_size"), width, height);
+  glUniform1i(p.uniform("tiles_per_row"), (width + 7) / 8);
 }
 
 void dispatch_over(const ShaderProgram& p, const glm::ivec4& rect) {

@@ -35,9 +35,9 @@ void set_uniform(const ShaderProgram& p, const char* name, const glm::mat3& m);
 void set_uniform(const ShaderProgram& p, const char* name, const glm::vec3& v);
 void set_uniform(const ShaderProgram& p, const char* name, float v);
 
-// The uniforms of pixel_ray.glsl and of an object's transforms (model_view, projection, normal_to_view), for a
-// program in use. With the plan's `view` matrices they give view-space rays that instance_table.glsl maps per
-// instance.
+// The uniforms of pixel_ray.glsl, of an object's transforms (model_view, projection, normal_to_view) and of
+// screen_tiles.glsl's tile rows, for a program in use. With the plan's `view` matrices they give view-space rays that
+// instance_table.glsl maps per instance.
 void set_object_uniforms(const ShaderProgram& p, const ObjectMatrices& m, int width, int height);
 
 // Dispatches a pixel pass of 8x8 groups over `rect` (rect_pixel in pixel_ray.glsl).

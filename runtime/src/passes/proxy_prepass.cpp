@@ -29,6 +29,7 @@ void draw_proxy_prepass(const FrameContext& frame, const PlannedLayer& layer) {
   pre.use();
   set_object_uniforms(pre, frame.plan.view, t.width, t.height);
   glUniform1i(pre.uniform("occlusion_test"), frame.settings.occlusion_culling);
+  glUniform1ui(pre.uniform("layer_stamp"), t.stamp);
   glBindTextureUnit(UNIT_GBUFFER_POSITION, t.position);
   for (const InstanceRange& draw : layer.prepass_draws) {
     const PlannedInstance& first = frame.plan.instances[draw.begin];

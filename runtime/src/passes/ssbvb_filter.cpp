@@ -51,6 +51,7 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
     set_object_uniforms(filter, plan.view, t.width, t.height);
     lookup.bind(filter);
     glUniform1i(filter.uniform("count_steps"), frame.settings.stats);
+    glUniform1ui(filter.uniform("layer_stamp"), t.stamp);
     glUniform1i(filter.uniform("append_filled"), frame.settings.draw_filled_slots_only);
     glUniform1i(filter.uniform("count_instances"), billboards_via(frame) == BillboardsVia::pulled);
     glUniform1ui(filter.uniform("filled_base"), g.filled_base);

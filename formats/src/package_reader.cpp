@@ -1,6 +1,7 @@
 #include "vxp/formats/package_reader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "vxp/formats/codec.h"
@@ -54,6 +55,7 @@ void PackageReader::parse_header_and_toc() {
                         std::to_string(bytes.size()) + (bytes.size() < header.file_size ? " (truncated)" : ""));
   major_ = header.major;
   minor_ = header.minor;
+  toc_offset_ = header.toc_offset;
 
   // The TOC: an entry may grow in a later minor version; this reader reads the first 64 bytes of each.
   if (header.toc_entry_size < pkg::kTocEntrySize || header.toc_entry_size % 8 != 0)
@@ -168,5 +170,31 @@ std::span<const std::byte> PackageReader::stored_range(const SectionInfo& sectio
 }
 
 std::string PackageReader::where(const SectionInfo& section) const { return path().string() + ": " + section.label(); }
+
+void PackageReader::verify_padding() const {
+  std::vector<const SectionInfo*> by_offset;
+  for (const auto& s : sections_) by_offset.push_back(&s);
+  std::sort(by_offset.begin(), by_offset.end(), [](auto* a, auto* b) { return a->offset < b->offset; });
+  const auto bytes = file_.bytes();
+  // Opening checked that the sections lie between the header and the TOC without overlapping.
+  auto check_gap = [&](std::uint64_t begin, std::uint64_t end, const std::string& after) {
+    const auto gap = bytes.subspan(begin, end - begin);
+    const auto it = std::find_if(gap.begin(), gap.end(), [](std::byte b) { return b != std::byte{0}; });
+    if (it == gap.end()) return;
+    const std::uint64_t at = begin + static_cast<std::uint64_t>(it - gap.begin());
+    char value[5];
+    std::snprintf(value, sizeof value, "0x%02x", static_cast<unsigned>(*it));
+    throw_bad_input(path(), "padding after " + after,
+                    "byte " + std::to_string(at) + " is " + value + ", padding must be zero (corrupted)");
+  };
+  std::uint64_t position = pkg::kHeaderSize;
+  std::string after = "the header";
+  for (const SectionInfo* s : by_offset) {
+    check_gap(position, s->offset, after);
+    position = s->offset + s->stored_size;
+    after = s->label();
+  }
+  check_gap(position, toc_offset_, after);
+}
 
 }  // namespace vxp

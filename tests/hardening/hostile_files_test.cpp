@@ -11,6 +11,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <random>
 
 #include "test_support.h"
 #include "tests/voxelize/analytic_meshes.h"
@@ -729,6 +730,166 @@ TEST(HostileFiles, PathsWithOddCharactersWorkEndToEndAndErrorsQuoteThemAsTheyAre
   EXPECT_NE(verify_error(package).find(package.string()), std::string::npos);
   const fs::path missing = dir / "missing\n.obj";
   EXPECT_NE(error_of([&] { import_mesh(missing); }).find(missing.string()), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Every byte of a package checked (issue 25): header, TOC and sections by their checksums, the padding between them
+// by `vxp inspect --verify`'s zero check.
+
+// A package as `vxp convert` writes it (every section kind it writes), made once per process. Level 5: small
+// sections, so that padding is a few percent of the file as in the packages the issue's mutations hit.
+const fs::path& converted_package() {
+  static const fs::path path = [] {
+    const auto dir = fs::temp_directory_path() / "vxp-tests" / "hardening-packages";
+    fs::create_directories(dir);
+    const auto p = dir / ("icosphere-L5-" + std::to_string(::getpid()) + ".vxp");
+    VoxelizeOptions options;
+    options.level = 5;
+    const VoxelGridSet grids = voxelize(icosphere({0, 0, 0}, 1.0, 3), options, "icosphere");
+    write_converted_package(octree_of(grids), package_metadata(grids), {}, p);
+    return p;
+  }();
+  return path;
+}
+
+// What `vxp inspect --verify` does (tools/cli/command_inspect.cpp): open, summarise, verify.
+void inspect_and_verify(const fs::path& path) {
+  const PackageReader reader(path);
+  (void)format_inspection(inspect_package(reader));
+  verify_package(reader);
+}
+
+// The byte ranges of a package that are padding: between the header, the sections and the TOC.
+std::vector<std::pair<std::uint64_t, std::uint64_t>> padding_of(const fs::path& path) {
+  const PackageReader reader(path);
+  std::vector<SectionInfo> sections = reader.sections();
+  std::sort(sections.begin(), sections.end(), [](const auto& a, const auto& b) { return a.offset < b.offset; });
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> gaps;
+  std::uint64_t at = pkg::kHeaderSize;
+  for (const auto& s : sections) {
+    if (s.offset > at) gaps.emplace_back(at, s.offset);
+    at = s.offset + s.stored_size;
+  }
+  const std::uint64_t toc = header_of(read_file(path)).toc_offset;
+  if (toc > at) gaps.emplace_back(at, toc);
+  return gaps;
+}
+
+TEST(HostileFiles, TheWriterFillsThePaddingWithZerosAndAnUndamagedPackageVerifies) {
+  const fs::path& path = converted_package();
+  const auto bytes = read_file(path);
+  const auto gaps = padding_of(path);
+  ASSERT_FALSE(gaps.empty());
+  for (const auto& [begin, end] : gaps) {
+    EXPECT_LT(end - begin, pkg::kSectionAlignment) << "a gap wider than alignment at " << begin;
+    for (std::uint64_t i = begin; i < end; ++i) ASSERT_EQ(bytes[i], std::byte{0}) << "padding byte " << i;
+  }
+  EXPECT_NO_THROW(inspect_and_verify(path));
+}
+
+TEST(HostileFiles, ANonZeroByteInAnyPaddingGapIsFoundByVerifyNamingItsOffset) {
+  const fs::path& path = converted_package();
+  const auto good = read_file(path);
+  const auto damaged = scratch_dir() / "padding.vxp";
+  std::mt19937_64 rng(7);
+  for (const auto& [begin, end] : padding_of(path)) {
+    auto bytes = good;
+    const std::uint64_t at = begin + rng() % (end - begin);
+    bytes[at] = std::byte{0x5a};
+    write_file(damaged, bytes);
+    // Opening and reading every section still work (no checksum covers padding)...
+    EXPECT_NO_THROW({
+      const PackageReader reader(damaged);
+      for (const auto& s : reader.sections()) (void)reader.stored(s);
+    });
+    // ...and the verification names the byte.
+    const std::string message = error_of([&] { inspect_and_verify(damaged); });
+    EXPECT_NE(message.find(damaged.string() + ": padding after "), std::string::npos) << message;
+    EXPECT_NE(message.find("byte " + std::to_string(at) + " is 0x5a"), std::string::npos) << message;
+  }
+}
+
+// 400 random mutations of a converted package, of the kinds a fuzzer or a bad disk makes (bit flips, bytes and runs
+// overwritten, bytes inserted, deleted, appended, cut off, runs copied from elsewhere in the file): every one is a
+// bad_input naming the file. Before the padding check 8 of 400 passed (each had changed only padding).
+TEST(HostileFiles, FourHundredRandomMutationsOfAPackageAreEachRefusedByVerify) {
+  const fs::path& path = converted_package();
+  const auto good = read_file(path);
+  const auto gaps = padding_of(path);
+  const auto damaged = scratch_dir() / "mutated.vxp";
+  std::mt19937_64 rng(25);
+  auto below = [&](std::uint64_t n) { return n == 0 ? 0 : rng() % n; };
+  auto random_bytes = [&](std::uint64_t n) {
+    std::vector<std::byte> out(n);
+    for (auto& b : out) b = std::byte(rng() & 0xff);
+    return out;
+  };
+  const char* const kinds[] = {"bit flip",      "byte set", "run overwritten", "bytes inserted",
+                               "bytes deleted", "appended", "truncated",       "run copied"};
+  std::map<std::string, int> by_kind;
+  int undetected = 0, in_padding = 0;
+  for (int i = 0; i < 400; ++i) {
+    auto bytes = good;
+    const int kind = static_cast<int>(i % 8);
+    std::uint64_t at = below(bytes.size());
+    switch (kind) {
+      case 0:
+        bytes[at] ^= std::byte(1u << below(8));
+        break;
+      case 1:
+        bytes[at] ^= std::byte(1 + below(255));
+        break;
+      case 2: {
+        const std::uint64_t n = std::min<std::uint64_t>(2 + below(15), bytes.size() - at);
+        const auto run = random_bytes(n);
+        std::copy(run.begin(), run.end(), bytes.begin() + static_cast<long>(at));
+        break;
+      }
+      case 3: {
+        const auto run = random_bytes(1 + below(64));
+        bytes.insert(bytes.begin() + static_cast<long>(at), run.begin(), run.end());
+        break;
+      }
+      case 4: {
+        const std::uint64_t n = std::min<std::uint64_t>(1 + below(64), bytes.size() - at);
+        bytes.erase(bytes.begin() + static_cast<long>(at), bytes.begin() + static_cast<long>(at + n));
+        break;
+      }
+      case 5: {
+        const auto run = random_bytes(1 + below(64));
+        bytes.insert(bytes.end(), run.begin(), run.end());
+        at = good.size();
+        break;
+      }
+      case 6:
+        bytes.resize(at);
+        break;
+      case 7: {
+        const std::uint64_t n = 1 + below(64), from = below(bytes.size() - n);
+        at = below(bytes.size() - n);
+        std::copy_n(good.begin() + static_cast<long>(from), n, bytes.begin() + static_cast<long>(at));
+        break;
+      }
+    }
+    if (bytes == good) continue;  // a copy onto equal bytes: no mutation
+    for (const auto& [begin, end] : gaps) in_padding += kind <= 2 && at >= begin && at < end;
+    ++by_kind[kinds[kind]];
+    write_file(damaged, bytes);
+    try {
+      inspect_and_verify(damaged);
+      ++undetected;
+      ADD_FAILURE() << kinds[kind] << " at byte " << at << " (mutation " << i << ") was not detected";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_input) << e.what();
+      EXPECT_NE(std::string(e.what()).find(damaged.string()), std::string::npos) << e.what();
+    }
+  }
+  int mutations = 0;
+  for (const auto& [kind, n] : by_kind) mutations += n;
+  std::cout << "mutations of a " << good.size() << "-byte package: " << mutations << " (" << in_padding
+            << " of them in padding), " << undetected << " undetected\n";
+  EXPECT_GE(mutations, 390);
+  EXPECT_EQ(undetected, 0);
 }
 
 }  // namespace

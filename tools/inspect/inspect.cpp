@@ -259,6 +259,9 @@ std::uint64_t verify_coarse_occupancy(const PackageReader& reader, std::uint32_t
 
 std::uint64_t verify_package(const PackageReader& reader) {
   std::uint64_t checks = 0;
+  // The padding between sections, which no checksum covers: with the checksums below, every byte is checked.
+  reader.verify_padding();
+  ++checks;
   // Every section: checksum of the stored bytes, and (where this reader can) decoding to the raw size.
   for (const auto& s : reader.sections()) {
     if (s.known && s.codec != pkg::Codec::draco)

@@ -17,7 +17,8 @@ nlohmann::json inspect_package(const PackageReader& reader);
 // The same summary as aligned text for a terminal.
 std::string format_inspection(const nlohmann::json& summary);
 
-// Verifies every section's checksum and decoding, then the cross-references: point cells inside their
+// Verifies that the padding between sections is zero (the only bytes no checksum covers), every section's
+// checksum and decoding, then the cross-references: point cells inside their
 // level and in Morton order, page coordinates inside the level, every lookup id below the point count
 // and pointing at a point in that cell, page point ranges matching the points. Throws vxp::Error
 // (bad_input) naming the first problem. Returns the number of checks made.

@@ -60,12 +60,19 @@ class PackageReader {
   // "FILE: lod_points[9]" for messages about a section.
   std::string where(const SectionInfo& section) const;
 
+  // Checks the only bytes no checksum covers: everything between the header, the sections and the TOC is
+  // padding, which is zero (SPEC.md, "Conventions"). Throws bad_input naming the offset of the first non-zero
+  // byte and what it follows. Touches every padding byte once (under 64 per section in what a vxp writer
+  // makes); opening a package does not call it, `vxp inspect --verify` does.
+  void verify_padding() const;
+
  private:
   void parse_header_and_toc();
 
   MappedFile file_;
   std::uint16_t major_ = 0;
   std::uint16_t minor_ = 0;
+  std::uint64_t toc_offset_ = 0;
   std::vector<SectionInfo> sections_;
 };
 

@@ -17,8 +17,11 @@ namespace {
 // so a damaged frame that claims a huge size fails before the memory is taken.
 std::vector<std::byte> decompress_growing(std::span<const std::byte> stored, std::uint64_t raw_size,
                                           const std::string& what) {
-  std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> context(ZSTD_createDCtx(), ZSTD_freeDCtx);
+  // One decompression context per thread, reset for each frame: a context is about 160 KiB, and making one per
+  // section cost more than decoding a small section (most of a fuzzer's time per input, issue 25).
+  thread_local const std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> context(ZSTD_createDCtx(), ZSTD_freeDCtx);
   if (!context) throw Error(ErrorKind::environment, what + ": zstd: out of memory");
+  ZSTD_DCtx_reset(context.get(), ZSTD_reset_session_only);
   std::vector<std::byte> out(std::min<std::uint64_t>(raw_size, 1u << 20));
   ZSTD_inBuffer in{stored.data(), stored.size(), 0};
   std::size_t produced = 0;

@@ -198,9 +198,17 @@ std::vector<PointRecord> decode_lod_points(std::span<const std::byte> raw, std::
   const std::byte* planes = raw.data() + sizeof header + header.cells_bytes;
   const auto plane = [&](int p) { return planes + std::size_t(p) * n; };
   const std::int32_t limit = normal_max(header.normal_bits);
-  // q -> snorm16 for every q in [-limit, limit]: a table instead of rounding per point.
-  std::vector<std::uint16_t> expand(2 * std::size_t(limit) + 1);
-  for (std::int32_t q = -limit; q <= limit; ++q) expand[q + limit] = to_snorm16(q, header.normal_bits);
+  // q -> snorm16 for every q in [-limit, limit]: a table instead of rounding per point, where the level has more
+  // normal components than the table entries (at 16 bits the table is 65,535 roundings: a small level, or a
+  // fuzzer's input, is decoded faster without it).
+  std::vector<std::uint16_t> expand;
+  if (2 * n > 2 * std::size_t(limit) + 1) {
+    expand.resize(2 * std::size_t(limit) + 1);
+    for (std::int32_t q = -limit; q <= limit; ++q) expand[q + limit] = to_snorm16(q, header.normal_bits);
+  }
+  const auto snorm16_of = [&](std::int32_t q) {
+    return expand.empty() ? to_snorm16(q, header.normal_bits) : expand[q + limit];
+  };
 
   std::vector<PointRecord> out(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -215,7 +223,7 @@ std::vector<PointRecord> decode_lod_points(std::span<const std::byte> raw, std::
       if (q < -limit || q > limit)
         fail("point " + std::to_string(i) + ": normal component " + std::to_string(q) + " outside +-" +
              std::to_string(limit));
-      out[i].normal |= std::uint32_t(expand[q + limit]) << (16 * c);
+      out[i].normal |= std::uint32_t(snorm16_of(q)) << (16 * c);
     });
   for (int c = 0; c < 2; ++c)
     undelta16(plane(u_lo + 2 * c), plane(u_hi + 2 * c), n,

@@ -11,29 +11,45 @@
 
 namespace vxp::fuzz {
 
+// The GLB's JSON chunk for a stream of `size` bytes. The document is the same for every input but for the two byte
+// lengths: it is written once with a marker where they go, and each input only splices its size in.
+inline std::string draco_glb_json(std::size_t size) {
+  static const std::string kMarker = "987654321987654321";
+  static const std::string text = [] {
+    const auto length = std::stoull(kMarker);
+    nlohmann::json doc = {
+        {"asset", {{"version", "2.0"}}},
+        {"extensionsUsed", {"KHR_draco_mesh_compression"}},
+        {"extensionsRequired", {"KHR_draco_mesh_compression"}},
+        {"buffers", {{{"byteLength", length}}}},
+        {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", length}}}},
+        {"accessors",
+         {{{"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}},
+          {{"componentType", 5125}, {"count", 3}, {"type", "SCALAR"}}}},
+        {"meshes",
+         {{{"primitives",
+            {{{"attributes", {{"POSITION", 0}}},
+              {"indices", 1},
+              {"extensions",
+               {{"KHR_draco_mesh_compression", {{"bufferView", 0}, {"attributes", {{"POSITION", 0}}}}}}}}}}}}},
+        {"nodes", {{{"mesh", 0}}}},
+        {"scenes", {{{"nodes", {0}}}}},
+        {"scene", 0}};
+    return doc.dump();
+  }();
+  std::string json = text;
+  const std::string length = std::to_string(size);
+  for (std::size_t at = json.find(kMarker); at != std::string::npos; at = json.find(kMarker, at + length.size()))
+    json.replace(at, kMarker.size(), length);
+  return json;
+}
+
 inline std::vector<std::uint8_t> draco_glb(const std::uint8_t* data, std::size_t size) {
-  nlohmann::json doc = {
-      {"asset", {{"version", "2.0"}}},
-      {"extensionsUsed", {"KHR_draco_mesh_compression"}},
-      {"extensionsRequired", {"KHR_draco_mesh_compression"}},
-      {"buffers", {{{"byteLength", size}}}},
-      {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", size}}}},
-      {"accessors",
-       {{{"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}},
-        {{"componentType", 5125}, {"count", 3}, {"type", "SCALAR"}}}},
-      {"meshes",
-       {{{"primitives",
-          {{{"attributes", {{"POSITION", 0}}},
-            {"indices", 1},
-            {"extensions",
-             {{"KHR_draco_mesh_compression", {{"bufferView", 0}, {"attributes", {{"POSITION", 0}}}}}}}}}}}}},
-      {"nodes", {{{"mesh", 0}}}},
-      {"scenes", {{{"nodes", {0}}}}},
-      {"scene", 0}};
-  std::string json = doc.dump();
+  std::string json = draco_glb_json(size);
   while (json.size() % 4) json.push_back(' ');
   const std::size_t bin = (size + 3) / 4 * 4;
   std::vector<std::uint8_t> out;
+  out.reserve(12 + 8 + json.size() + 8 + bin);
   auto put = [&](std::uint32_t v) {
     const auto* b = reinterpret_cast<const std::uint8_t*>(&v);
     out.insert(out.end(), b, b + 4);

@@ -75,13 +75,17 @@ bool fix_checksums(std::vector<std::byte>& bytes) {
 
 void read_as_inspect_does(const std::vector<std::byte>& bytes) {
   const auto path = fuzz::write_input("input.vxp", bytes.data(), bytes.size());
+  bool verified = false;
   fuzz::expect_only_vxp_errors("fuzz_package", [&] {
     const PackageReader reader(path);
     const auto summary = inspect_package(reader);
     (void)format_inspection(summary);
     verify_package(reader);
+    verified = true;
   });
-  // Each section on its own too: verify stops at the first problem.
+  // Verify stops at the first problem: where it found one, each section on its own too (where it found none, it
+  // has read every section already).
+  if (verified) return;
   fuzz::expect_only_vxp_errors("fuzz_package", [&] {
     const PackageReader reader(path);
     for (const auto& s : reader.sections()) {

@@ -160,13 +160,11 @@ std::string format_inspection(const json& summary) {
 
 namespace {
 
-std::vector<PointRecord> level_points(const PackageReader& reader, std::uint32_t level) {
-  if (!reader.find(pkg::SectionKind::lod_points, level)) return {};
-  return read_lod_points(reader, level);
-}
+// The decoded points of each level that has lod_points, decoded once for all the checks.
+using PointsByLevel = std::map<std::uint32_t, std::vector<PointRecord>>;
 
 // svo_nodes[l]: one mask per point of level l, each naming exactly the points of level l+1 in that cell.
-std::uint64_t verify_svo_nodes(const PackageReader& reader) {
+std::uint64_t verify_svo_nodes(const PackageReader& reader, const PointsByLevel& points) {
   std::uint64_t checks = 0;
   for (std::uint32_t level : reader.levels(pkg::SectionKind::svo_nodes)) {
     const SectionInfo& section = *reader.find(pkg::SectionKind::svo_nodes, level);
@@ -187,7 +185,8 @@ std::uint64_t verify_svo_nodes(const PackageReader& reader) {
       checks += masks.size();
       continue;
     }
-    const auto parents = level_points(reader, level), children = level_points(reader, level + 1);
+    const auto& parents = points.at(level);
+    const auto& children = points.at(level + 1);
     if (masks.size() != parents.size())
       throw Error(ErrorKind::bad_input, where + ": " + std::to_string(masks.size()) + " nodes for " +
                                             std::to_string(parents.size()) + " points of the level");
@@ -284,13 +283,14 @@ std::uint64_t verify_package(const PackageReader& reader) {
       throw_bad_input(reader.path(), "page_directory[" + std::to_string(level) + "]",
                       "a lookup table without lod_points at its level");
 
+  PointsByLevel points_by_level;
   for (std::uint32_t level : reader.levels(pkg::SectionKind::lod_points)) {
     const SectionInfo& section = *reader.find(pkg::SectionKind::lod_points, level);
     const std::string where = reader.where(section);
     if (level > metadata.grid.finest_level)
       throw Error(ErrorKind::bad_input, where + ": level is finer than the grid's finest level " +
                                             std::to_string(metadata.grid.finest_level));
-    const auto points = read_lod_points(reader, level);
+    const auto& points = points_by_level[level] = read_lod_points(reader, level);
     const std::uint32_t cells = 1u << level;
     std::uint64_t previous = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -347,7 +347,7 @@ std::uint64_t verify_package(const PackageReader& reader) {
                                             std::to_string(points.size()) + " points");
     checks += verify_coarse_occupancy(reader, level, lookup);
   }
-  checks += verify_svo_nodes(reader);
+  checks += verify_svo_nodes(reader, points_by_level);
   return checks;
 }
 

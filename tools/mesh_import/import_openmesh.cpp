@@ -312,13 +312,18 @@ std::optional<FileProblem> off_problem(const std::filesystem::path& path, std::u
 
 // OpenMesh's OBJ reader aborts the process (assert(!vhandles.empty()), Debian builds it with assertions) on a face
 // whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
-// corner of a face line must start with its vertex index. Returns the first offending line, or nothing.
+// corner of a face line must start with its vertex index. OpenMesh trims a line before it reads the keyword, so a
+// face line may start with white space (" f /1/4 6//4 2//4" aborted it too: found by fuzz_mesh_openmesh, issue 25).
+// Returns the first offending line, or nothing.
 std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (std::uint64_t number = 1; std::getline(in, line); ++number) {
-    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream corners(line.substr(2));
+    const std::size_t start = line.find_first_not_of(" \t\r\n\v\f");
+    if (start == std::string::npos || line.size() < start + 2 || line[start] != 'f' ||
+        !std::isspace(static_cast<unsigned char>(line[start + 1])))
+      continue;
+    std::istringstream corners(line.substr(start + 2));
     for (std::string corner; corners >> corner;) {
       const char c = corner[0];
       if (!(std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+'))

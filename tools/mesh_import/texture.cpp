@@ -19,9 +19,21 @@ Texture read_with(OIIO::ImageInput* input, const std::string& source) {
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
     throw_bad_input(source, "texture", "not a 2D image");
   const int channels = spec.nchannels;
-  std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * channels);
-  if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data()))
-    throw_bad_input(source, "texture", "cannot be decoded: " + input->geterror());
+  const std::size_t values = static_cast<std::size_t>(spec.width) * spec.height * channels;
+  std::vector<float> pixels(values);
+  // Read in the file's own format and convert here: asked for another format, ImageInput::read_image converts
+  // through a buffer of about 64 MiB whatever the image's size (OIIO 2.4 read_scanlines), which cost 60 ms per
+  // texture under AddressSanitizer, a 2x2 one too (fuzz_mesh_gltf, issue 25).
+  bool read = false;
+  if (spec.channelformats.empty()) {
+    std::vector<std::byte> native(spec.image_bytes(true));
+    read =
+        input->read_image(0, 0, 0, channels, OIIO::TypeDesc::UNKNOWN, native.data()) &&
+        OIIO::convert_types(spec.format, native.data(), OIIO::TypeDesc::FLOAT, pixels.data(), static_cast<int>(values));
+  } else {
+    read = input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data());
+  }
+  if (!read) throw_bad_input(source, "texture", "cannot be decoded: " + input->geterror());
   // 8/16-bit images are sRGB unless tagged otherwise (glTF requires sRGB base colour); float images are linear.
   const std::string space = spec.get_string_attribute("oiio:ColorSpace");
   const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF;

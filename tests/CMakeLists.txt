@@ -41,7 +41,7 @@ vxp_add_test(proxy_tests LABEL tools
 vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
-          render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp
+          render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp render/smoothing_test.cpp
           voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

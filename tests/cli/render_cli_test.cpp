@@ -22,6 +22,9 @@
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
+#include "vxp/formats/lod_points_codec.h"
+#include "vxp/formats/metadata.h"
+#include "vxp/formats/package_reader.h"
 
 namespace {
 
@@ -210,45 +213,165 @@ TEST_F(RenderCli, AuxWritesAnExrWithDepthNormalAlbedoAndCoverage) {
   EXPECT_EQ(not_unit, 0);
 }
 
-TEST_F(RenderCli, JsonStatsReportTheImagePassTimesSlotsAndLevel) {
-  const fs::path out = dir_ / "out.png";
-  const CommandResult run = render("--json --stats -o " + quoted(out) + " --size 96x64");
-  ASSERT_EQ(run.exit_code, 0) << run.err;
+namespace {
+
+// The one frame of a `--json` run's report; a failure (and null) when the command failed or printed no frame.
+nlohmann::json only_frame(const CommandResult& run) {
+  EXPECT_EQ(run.exit_code, 0) << run.err;
   nlohmann::json report;
-  ASSERT_NO_THROW(report = nlohmann::json::parse(run.out)) << run.out;
-  ASSERT_TRUE(report.contains("frames") && report["frames"].is_array() && report["frames"].size() == 1) << run.out;
-  const auto& frame = report["frames"][0];
-  ASSERT_TRUE(frame.contains("image")) << run.out;
-  EXPECT_EQ(frame["image"], out.string());
-  EXPECT_TRUE(fs::exists(out));
-  ASSERT_TRUE(frame.contains("stats")) << run.out;
-  const auto& stats = frame["stats"];
-  ASSERT_TRUE(stats.contains("gpu_ms") && stats["gpu_ms"].contains("filter")) << run.out;
-  EXPECT_TRUE(stats["gpu_ms"]["filter"].is_number());
-  EXPECT_GE(stats["gpu_ms"]["filter"].get<double>(), 0.0);
-  ASSERT_TRUE(stats.contains("slots_filled") && stats["slots_filled"].is_number()) << run.out;
-  EXPECT_GT(stats["slots_filled"].get<double>(), 0.0);
-  ASSERT_TRUE(stats.contains("level") && stats["level"].is_number_integer()) << run.out;
-  EXPECT_GE(stats["level"].get<int>(), 0);
-  EXPECT_LE(stats["level"].get<int>(), 6);
+  try {
+    report = nlohmann::json::parse(run.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << run.out;
+    return nullptr;
+  }
+  if (!report.contains("frames") || report["frames"].size() != 1) {
+    ADD_FAILURE() << "not one frame: " << run.out;
+    return nullptr;
+  }
+  return report["frames"][0];
 }
 
-// --pass-timing finish: each pass between two glFinish calls, so the passes' times add up to at most the frame's.
-TEST_F(RenderCli, FinishTimedPassesAddUpToAtMostTheFrameTime) {
-  const fs::path out = dir_ / "out.png";
-  const CommandResult run = render("--json --stats --pass-timing finish -o " + quoted(out) + " --size 96x64");
-  ASSERT_EQ(run.exit_code, 0) << run.err;
-  nlohmann::json report;
-  ASSERT_NO_THROW(report = nlohmann::json::parse(run.out)) << run.out;
-  const auto& stats = report["frames"][0]["stats"];
-  double sum = 0;
-  for (const char* pass : {"clear", "proxy", "filter", "billboards", "smooth", "shade"}) {
-    ASSERT_TRUE(stats["gpu_ms"].contains(pass)) << pass << ": " << run.out;
-    EXPECT_GT(stats["gpu_ms"][pass].get<double>(), 0.0) << pass;
-    sum += stats["gpu_ms"][pass].get<double>();
+using Vec3 = std::array<double, 3>;
+Vec3 operator-(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+Vec3 operator*(double s, const Vec3& a) { return {s * a[0], s * a[1], s * a[2]}; }
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3 normalized(const Vec3& a) { return (1 / std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])) * a; }
+
+// The voxels of `level` that a frame shows, found from its aux EXR and the package's points alone (not from the
+// renderer's counters). A covered pixel's ray from `eye` towards `target` (up +Y, a vertical field of view of
+// `fov_degrees`), followed to the pixel's linear depth, ends inside the voxel its SSBVB slot holds or on that cube's
+// boundary (the billboard writes where the ray crosses the voxel's surface element, kept inside the cube). Just before
+// that point the ray is inside the voxel, or, where the point is the cube's entry, in the empty cell in front of it
+// (the slot holds the ray's first voxel); then just after it is inside.
+std::set<std::array<long, 3>> voxels_seen(const Image& aux, const Vec3& eye, const Vec3& target, double fov_degrees,
+                                          const fs::path& package, std::uint32_t level) {
+  const vxp::PackageReader reader(package);
+  const vxp::GridTransform grid = vxp::read_metadata(reader).grid;
+  std::set<std::array<long, 3>> occupied;
+  for (const auto& p : vxp::read_lod_points(reader, level)) occupied.insert({long(p.x), long(p.y), long(p.z)});
+  const Vec3 forward = normalized(target - eye), right = normalized(cross(forward, {0, 1, 0})),
+             up = cross(right, forward);
+  const double tan_half = std::tan(fov_degrees * M_PI / 360), aspect = double(aux.width) / aux.height;
+  const Vec3 origin{grid.origin[0], grid.origin[1], grid.origin[2]};
+  const double cell = grid.voxel_size * std::ldexp(1.0, int(grid.finest_level - level));
+  auto cell_at = [&](const Vec3& p) {
+    const Vec3 v = (1 / cell) * (p - origin);
+    return std::array<long, 3>{long(std::floor(v[0])), long(std::floor(v[1])), long(std::floor(v[2]))};
+  };
+  const int z = aux.channel("Z"), coverage = aux.channel("coverage");
+  std::set<std::array<long, 3>> seen;
+  for (int y = 0; y < aux.height; ++y)
+    for (int x = 0; x < aux.width; ++x) {
+      if (aux.at(x, y, coverage) != 2.0f) continue;
+      const double sx = ((x + 0.5) / aux.width * 2 - 1) * tan_half * aspect,
+                   sy = (1 - (y + 0.5) / aux.height * 2) * tan_half;
+      const Vec3 ray = sx * right + sy * up + forward;  // one unit along the view axis per unit of depth
+      const Vec3 hit = eye + aux.at(x, y, z) * ray, step = (0.01 * cell) * normalized(ray);
+      const auto before = cell_at(hit - step);
+      const auto after = cell_at(hit + step);
+      if (occupied.count(before) || occupied.count(after)) {
+        seen.insert(occupied.count(before) ? before : after);
+        continue;
+      }
+      // A ray that only grazes an edge of the cube (which the renderer enlarges by a thousandth of a cell): the
+      // occupied cell nearest to the point.
+      const Vec3 v = (1 / cell) * (hit - origin);
+      double best = 1e9;
+      std::array<long, 3> nearest{};
+      for (long dz = -1; dz <= 1; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dx = -1; dx <= 1; ++dx) {
+            const std::array<long, 3> c{before[0] + dx, before[1] + dy, before[2] + dz};
+            if (!occupied.count(c)) continue;
+            double d = 0;
+            for (int a = 0; a < 3; ++a) d += std::pow(std::max({0.0, c[a] - v[a], v[a] - (c[a] + 1)}), 2);
+            if (d < best) best = d, nearest = c;
+          }
+      EXPECT_LT(best, 1e-4) << "pixel " << x << "," << y << " lies in no voxel";
+      seen.insert(nearest);
+    }
+  return seen;
+}
+
+}  // namespace
+
+// The counters of a frame against what the image itself shows: an SSBVB slot for every voxel pixel (a pixel belongs
+// to the voxel its own slot holds), one billboard for each distinct voxel of the filled slots (the filter appends
+// each once), and one for each filled slot when every slot is drawn (--billboards all, the paper's W x H draw).
+TEST_F(RenderCli, JsonStatsCountASlotForEveryVoxelPixelAndABillboardForEveryDistinctVoxel) {
+  // Level 4: cells of about 3 pixels, so that the distinct voxels are far fewer than the pixels.
+  const Vec3 eye{1, 0.5, 4}, target{0, 0, 0};
+  const std::string view = " --eye 1,0.5,4 --target 0,0,0 --lod 4 --size 96x64";
+  for (const std::string billboards : {"filled", "all"}) {
+    SCOPED_TRACE(billboards);
+    const fs::path out = dir_ / "out.png", aux = dir_ / "out.exr";
+    const nlohmann::json frame = only_frame(
+        render("--json --stats --billboards " + billboards + " -o " + quoted(out) + " --aux " + quoted(aux) + view));
+    ASSERT_TRUE(frame.contains("stats")) << frame.dump();
+    const auto& stats = frame["stats"];
+    EXPECT_EQ(frame["image"], out.string());
+    EXPECT_EQ(stats["level"].get<int>(), 4);
+    EXPECT_EQ(stats["objects_drawn"].get<int>(), 1);
+    Image image;
+    std::string error;
+    ASSERT_TRUE(read_image(aux, image, error)) << error;
+    std::uint64_t voxel_pixels = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) voxel_pixels += image.at(x, y, image.channel("coverage")) == 2.0f;
+    ASSERT_GT(voxel_pixels, 96u * 64 / 10);
+    EXPECT_EQ(stats["slots_filled"].get<std::uint64_t>(), voxel_pixels);
+    EXPECT_GE(stats["filter_pixels"].get<std::uint64_t>(), voxel_pixels);
+    const std::uint64_t voxels = voxels_seen(image, eye, target, 40, package_, 4).size();
+    EXPECT_LT(voxels, voxel_pixels / 4);
+    EXPECT_EQ(stats["billboards"].get<std::uint64_t>(), billboards == "filled" ? voxels : voxel_pixels);
   }
-  EXPECT_NEAR(stats["gpu_total_ms"].get<double>(), sum, 1e-6 * sum);
-  EXPECT_LE(sum, stats["cpu_ms"].get<double>());
+}
+
+// --pass-timing finish times each pass between two glFinish calls. A time never decides alone here: each pass is
+// compared with itself over a change of its own work of 25 times or more (or from none), with margins (2x to 4x,
+// medians of four frames) that noise on a shared machine stays within and a broken timer does not: a constant, a
+// zero, the frame's time, the time since the frame began, a pass's time under another's name.
+TEST_F(RenderCli, FinishTimedPassesEachGrowWithTheirPassesWork) {
+  auto passes = [&](const std::string& args) {
+    const fs::path out = dir_ / "t.png";
+    const nlohmann::json frame = only_frame(
+        render("--json --stats --pass-timing finish --repeat 5 --eye 0,0.2,1.2 " + args + " -o " + quoted(out)));
+    if (frame.is_null()) return nlohmann::json::object();
+    nlohmann::json stats = frame["stats"];
+    double sum = 0;
+    for (const auto& [name, ms] : stats["gpu_ms"].items()) sum += ms.get<double>();
+    // The frame's own wall time, measured apart from the passes, holds them all (each time is a median over the
+    // repeats, so the medians' sum may pass the frame's median a little; a timer that counted from the frame's start
+    // would give about three times the frame).
+    EXPECT_LE(sum, 1.25 * stats["cpu_ms"].get<double>()) << args << ": " << stats.dump();
+    return stats;
+  };
+  const char* const all_passes[] = {"clear", "proxy", "filter", "billboards", "smooth", "shade"};
+  // The same view at 25 times the pixels: every pass but the billboards' quads (one per voxel, about as many) has 25
+  // times the work; the billboards' fragments are 25 times as many.
+  const nlohmann::json small = passes("--size 64x48"), large = passes("--size 320x240");
+  ASSERT_TRUE(small.contains("gpu_ms") && large.contains("gpu_ms"));
+  for (const char* pass : all_passes) {
+    ASSERT_TRUE(small["gpu_ms"].contains(pass) && large["gpu_ms"].contains(pass)) << pass << ": " << small.dump();
+    EXPECT_GT(large["gpu_ms"][pass].get<double>(), 2 * small["gpu_ms"][pass].get<double>())
+        << pass << ": 64x48 " << small["gpu_ms"].dump() << ", 320x240 " << large["gpu_ms"].dump();
+  }
+  EXPECT_EQ(large["slots_filled"].get<std::uint64_t>(), 25 * small["slots_filled"].get<std::uint64_t>());
+  // The billboards pass alone: every slot drawn (a geometry shader run per pixel) against the filled slots' voxels.
+  const nlohmann::json filled = passes("--size 160x120"), every_slot = passes("--size 160x120 --billboards all");
+  ASSERT_TRUE(filled.contains("gpu_ms") && every_slot.contains("gpu_ms"));
+  EXPECT_GT(every_slot["billboards"].get<double>(), 20 * filled["billboards"].get<double>());
+  EXPECT_GT(every_slot["gpu_ms"]["billboards"].get<double>(), 4 * filled["gpu_ms"]["billboards"].get<double>())
+      << filled["gpu_ms"].dump() << " " << every_slot["gpu_ms"].dump();
+  // The smoothing pass alone: off, it copies the normals (no work per pixel); on, nine taps per voxel pixel.
+  const nlohmann::json unsmoothed = passes("--size 160x120 --smooth off");
+  ASSERT_TRUE(unsmoothed.contains("gpu_ms"));
+  EXPECT_LT(2 * unsmoothed["gpu_ms"]["smooth"].get<double>(), filled["gpu_ms"]["smooth"].get<double>())
+      << filled["gpu_ms"].dump() << " " << unsmoothed["gpu_ms"].dump();
 }
 
 // --gpu-budget: every frame reports its streaming counters; the lookup pages resident at the end are the
@@ -327,19 +450,44 @@ TEST_F(RenderCli, MeshRaytraceAndPointsModesRenderTheObject) {
   }
 }
 
-TEST_F(RenderCli, CompareAgainstTheReferenceReportsAHighSilhouetteIou) {
-  const fs::path out = dir_ / "out.png";
-  const CommandResult run =
-      render("--json --reference " + quoted(mesh_) + " --compare -o " + quoted(out) + " --size 96x64");
-  ASSERT_EQ(run.exit_code, 0) << run.err;
-  nlohmann::json report;
-  ASSERT_NO_THROW(report = nlohmann::json::parse(run.out)) << run.out;
-  ASSERT_TRUE(report.contains("frames") && !report["frames"].empty()) << run.out;
-  const auto& frame = report["frames"][0];
-  ASSERT_TRUE(frame.contains("comparison") && frame["comparison"].contains("silhouette_iou")) << run.out;
-  const double iou = frame["comparison"]["silhouette_iou"].get<double>();
-  EXPECT_GT(iou, 0.8);
-  EXPECT_LE(iou, 1.0);
+// A UV sphere of radius 1 about the origin, 48 x 24 quads (the box's shared corners would give the reference mesh
+// averaged normals far from its faces').
+fs::path write_sphere_obj(const fs::path& dir) {
+  const auto path = dir / "sphere.obj";
+  std::ofstream out(path);
+  const int around = 48, down = 24;
+  for (int j = 0; j <= down; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double theta = M_PI * j / down, phi = 2 * M_PI * i / around;
+      out << "v " << std::sin(theta) * std::cos(phi) << ' ' << std::cos(theta) << ' ' << std::sin(theta) * std::sin(phi)
+          << '\n';
+    }
+  for (int j = 0; j < down; ++j)
+    for (int i = 0; i < around; ++i)
+      out << "f " << j * around + i + 1 << ' ' << j * around + (i + 1) % around + 1 << ' '
+          << (j + 1) * around + (i + 1) % around + 1 << ' ' << (j + 1) * around + i + 1 << '\n';
+  return path;
+}
+
+// What the C++ suite asserts of an SSBVB frame against its source triangles (ReferenceAccuracy in
+// tests/render/reference_accuracy_test.cpp: a sphere at level 9, cells well under a pixel), here through `vxp convert`
+// and `vxp render --reference --compare`.
+TEST_F(RenderCli, CompareAgainstTheReferenceMeetsTheRenderSuitesBounds) {
+  const fs::path mesh = write_sphere_obj(dir_), package = dir_ / "sphere.vxp", out = dir_ / "out.png";
+  const CommandResult convert = vxp_run("convert -q " + quoted(mesh) + " -o " + quoted(package) + " --level 9");
+  ASSERT_EQ(convert.exit_code, 0) << convert.err;
+  const nlohmann::json frame = only_frame(vxp_run("render " + quoted(package) + " --json --reference " + quoted(mesh) +
+                                                  " --compare --lod 9 -o " + quoted(out) + " --size 160x160"));
+  ASSERT_TRUE(frame.contains("comparison")) << frame.dump();
+  const auto& c = frame["comparison"];
+  SCOPED_TRACE(c.dump());
+  EXPECT_GE(c["silhouette_iou"].get<double>(), 0.98);
+  EXPECT_LE(c["hole_fraction"].get<double>(), 0.005);
+  EXPECT_GT(c["interior_pixels"].get<std::uint64_t>(), 1000u);
+  EXPECT_LE(c["depth_error_cells"]["mean"].get<double>(), 1.0);
+  EXPECT_LE(c["depth_error_cells"]["p95"].get<double>(), 3.0);
+  EXPECT_LE(c["normal_error_degrees"]["mean"].get<double>(), 10.0);
+  EXPECT_EQ(c["non_finite_values"].get<std::uint64_t>(), 0u);
 }
 
 TEST_F(RenderCli, BadOptionValuesAreUsageErrorsNamingTheOptionAndLeaveNoImage) {

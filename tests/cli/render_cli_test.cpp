@@ -563,6 +563,59 @@ TEST_F(RenderCli, HelpListsTheLookupAndSmoothingOptions) {
   EXPECT_NE(run.out.find("--smooth-max"), std::string::npos) << run.out;
 }
 
+// --smooth-max is MaxI of Eq. 1 (the tap spacing up close) and --smooth-min-dist its MinDist: read from the aux EXR's
+// normals of a sphere, 0 leaves them as --smooth off does, a larger MaxI moves them further, and far away (taps a
+// fraction of a pixel apart) a MinDist beyond the camera brings the full spacing back.
+TEST_F(RenderCli, SmoothMaxAndSmoothMinDistSetTheTapSpacingOfEquationOne) {
+  const fs::path mesh = write_sphere_obj(dir_), package = dir_ / "sphere.vxp";
+  const CommandResult convert = vxp_run("convert -q " + quoted(mesh) + " -o " + quoted(package) + " --level 6");
+  ASSERT_EQ(convert.exit_code, 0) << convert.err;
+  auto normals = [&](const std::string& args) {
+    const fs::path out = dir_ / "n.png", aux = dir_ / "n.exr";
+    const CommandResult run = vxp_run("render " + quoted(package) + " --lod 6 --size 96x96 -o " + quoted(out) +
+                                      " --aux " + quoted(aux) + " " + args);
+    EXPECT_EQ(run.exit_code, 0) << args << ": " << run.err;
+    Image image;
+    std::string error;
+    EXPECT_TRUE(read_image(aux, image, error)) << error;
+    return image;
+  };
+  // The mean angle between two renders' normals over the voxel pixels, degrees.
+  auto moved = [](const Image& a, const Image& b) {
+    const int n[3] = {a.channel("N.X"), a.channel("N.Y"), a.channel("N.Z")}, coverage = a.channel("coverage");
+    double sum = 0;
+    int pixels = 0;
+    for (int y = 0; y < a.height; ++y)
+      for (int x = 0; x < a.width; ++x) {
+        if (a.at(x, y, coverage) != 2.0f || b.at(x, y, coverage) != 2.0f) continue;
+        double dot = 0, aa = 0, bb = 0;  // half floats: lengths 1 to about 1e-3
+        for (int c = 0; c < 3; ++c) {
+          dot += double(a.at(x, y, n[c])) * b.at(x, y, n[c]);
+          aa += double(a.at(x, y, n[c])) * a.at(x, y, n[c]);
+          bb += double(b.at(x, y, n[c])) * b.at(x, y, n[c]);
+        }
+        sum += std::acos(std::clamp(dot / std::sqrt(aa * bb), -1.0, 1.0)) * 180 / M_PI;
+        ++pixels;
+      }
+    EXPECT_GT(pixels, 300);
+    return sum / std::max(pixels, 1);
+  };
+  const std::string near = "--eye 0,0,2.2 --target 0,0,0", far = "--eye 0,0,12 --target 0,0,0";
+  const Image raw = normals(near + " --smooth off");
+  EXPECT_EQ(moved(normals(near + " --smooth-max 0"), raw), 0.0);
+  const double by_1 = moved(normals(near + " --smooth-max 1"), raw),
+               by_3 = moved(normals(near + " --smooth-max 3"), raw);
+  EXPECT_GT(by_1, 0.2);
+  EXPECT_GT(by_3, 1.5 * by_1);
+  // Far away: the bounding radius is sqrt(3) here, so the surface is about 6.4 radii away and the taps are
+  // 3 / 6.4^2 = 0.07 pixels apart; with MinDist 7 they are 3 pixels apart again.
+  const Image far_raw = normals(far + " --smooth off");
+  const double far_by_3 = moved(normals(far + " --smooth-max 3"), far_raw),
+               far_min_dist = moved(normals(far + " --smooth-max 3 --smooth-min-dist 7"), far_raw);
+  EXPECT_GT(far_min_dist, 0.2);
+  EXPECT_LT(far_by_3, far_min_dist / 4);
+}
+
 // A scene file (docs/SCENES.md) of four instances of the package, one moving: two frames along its camera
 // path, the instance counters in the JSON report, and each frame different because the instance moved.
 TEST_F(RenderCli, RendersASceneFileFrameByFrameWithItsInstanceCounters) {

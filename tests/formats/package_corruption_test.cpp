@@ -2,6 +2,7 @@
 // crash, a hang or a wrong answer. Run under ASan/UBSan in CI, where an out-of-bounds read would fail.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -258,5 +259,41 @@ TEST(PackageCorruption, AMissingFileIsBadInputNamingIt) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::bad_input);
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.vxp"), std::string::npos);
+  }
+}
+
+// The bytes between sections are padding, covered by no checksum: opening and reading ignore them,
+// PackageReader::verify_padding refuses any that is not zero and names its offset (SPEC.md, "Conventions").
+TEST(PackageCorruption, ANonZeroPaddingByteIsFoundByVerifyPaddingAtItsOffset) {
+  const Sample s = make_sample();
+  EXPECT_NO_THROW(PackageReader(s.good).verify_padding());
+  std::vector<std::uint64_t> padding;
+  std::vector<SectionInfo> sections = s.sections;
+  std::sort(sections.begin(), sections.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
+  std::uint64_t at = pkg::kHeaderSize;
+  for (const auto& section : sections) {
+    for (std::uint64_t i = at; i < section.offset; ++i) padding.push_back(i);
+    at = section.offset + section.stored_size;
+  }
+  for (std::uint64_t i = at; i < s.header.toc_offset; ++i) padding.push_back(i);
+  ASSERT_FALSE(padding.empty());
+  for (std::uint64_t i : padding) ASSERT_EQ(s.bytes[i], std::byte{0}) << "the writer left byte " << i << " non-zero";
+  std::mt19937_64 rng(11);
+  for (int k = 0; k < 20; ++k) {
+    const std::uint64_t offset = padding[rng() % padding.size()];
+    auto bytes = s.bytes;
+    bytes[offset] = std::byte{1};
+    const auto path = s.dir / "padding.vxp";
+    test::write_file(path, bytes);
+    EXPECT_NO_THROW(read_everything(path)) << "padding is not read when sections are";
+    try {
+      PackageReader(path).verify_padding();
+      ADD_FAILURE() << "byte " << offset << " not found";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_input);
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": padding after "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("byte " + std::to_string(offset) + " is 0x01"), std::string::npos)
+          << e.what();
+    }
   }
 }

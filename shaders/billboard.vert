@@ -1,29 +1,27 @@
 #version 450
-// Billboards (paper 3.2, Listing 2): one point per SSBVB slot (W x H points, the empty ones dropped by the
-// geometry shader), per filled slot (the filter's compacted list, drawn indirectly), or per point of the
-// level (the `points` mode, paper Table 1). No vertex attributes: the id comes from the buffer.
-// Batched (INSTANCE_BATCHES): each point also says which instance of the frame's instance table it belongs to:
-// a filled-list entry is (instance, point); in the points mode, instance = instance_base + gl_InstanceID.
-layout(std430, binding = 2) readonly buffer Ssbvb { uint slots[]; };
-layout(std430, binding = 7) readonly buffer FilledSlots { uint filled_ids[]; };
-uniform int id_source;  // 0: the level's points, 1: every SSBVB slot, 2: the filled slots
-flat out uint v_point;
-#ifdef INSTANCE_BATCHES
-layout(std430, binding = 12) readonly buffer FilledPairs { uvec2 filled_pairs[]; };
+// Billboards (paper 3.2, Listing 2): one point per voxel found by the filter (the compacted list of the pixels that
+// found each voxel first, drawn indirectly), per SSBVB slot (the paper's W x H points, the empty ones dropped by the
+// geometry shader), or per point of the level (the `points` mode, paper Table 1). No vertex attributes: each point
+// says which point of which instance of the frame's instance table it is, and its cell.
+#include "ssbvb_slot.glsl"
+#include "point_fetch.glsl"
+layout(std430, binding = BINDING_FILLED_PIXELS) readonly buffer FilledPixels { uint filled_pixels[]; };
+uniform int id_source;  // 0: the level's points, 1: every SSBVB slot, 2: the voxels found
 uniform int instance_base;
+flat out uint v_point;
 flat out uint v_instance;
+flat out uvec3 v_cell;
 void main() {
   if (id_source == 0) {
     v_point = uint(gl_VertexID);
     v_instance = uint(instance_base + gl_InstanceID);
-  } else {
-    uvec2 entry = filled_pairs[gl_VertexID];  // gl_VertexID starts at the command's first vertex
-    v_instance = entry.x;
-    v_point = entry.y;
+    v_cell = fetch_point_cell(v_point);
+    return;
   }
+  // gl_VertexID starts at the command's first vertex. An empty slot (the W x H draw) is dropped by the geometry
+  // shader before its instance or cell is used.
+  uvec4 slot = slots[id_source == 1 ? gl_VertexID : int(filled_pixels[gl_VertexID])];
+  v_point = slot.x;
+  v_instance = slot.y;
+  v_cell = slot_cell(slot);
 }
-#else
-void main() {
-  v_point = id_source == 1 ? slots[gl_VertexID] : id_source == 2 ? filled_ids[gl_VertexID] : uint(gl_VertexID);
-}
-#endif

@@ -63,6 +63,10 @@ class VoxelObject {
 
   // Levels with lod_points, ascending.
   const std::vector<std::uint32_t>& levels() const { return levels_; }
+  // What the table of contents says, without reading a section (a frame plans with these before any upload):
+  // the points of a stored level, and the proxy's triangles (0 without a proxy).
+  std::uint64_t point_count(std::uint32_t level) const;
+  std::uint32_t proxy_triangle_count() const;
   // The stored level nearest to `level` from below (or the coarsest); throws usage if none is at or below
   // `level` and `exact` is set.
   std::uint32_t stored_level(std::uint32_t level, bool exact) const;
@@ -70,7 +74,8 @@ class VoxelObject {
   // GPU resources, uploaded on first use (needs the context current). Throw vxp::Error (bad_input) when
   // the package lacks the section.
   const GpuProxy& proxy();
-  const GpuPointCloud& points(std::uint32_t level);
+  // `with_cells`: the points' cells too (the points mode, which draws them without a lookup).
+  const GpuPointCloud& points(std::uint32_t level, bool with_cells = false);
   const GpuLookupTable& lookup(std::uint32_t level, LookupBackend backend);
   const GpuSvo& svo(std::uint32_t level);
 
@@ -80,7 +85,7 @@ class VoxelObject {
   // For a streaming runtime (LevelStreamer): whether a level's points (and lookup table) are on the GPU,
   // handing it data decoded elsewhere, and freeing a level's points and lookup tables.
   bool has_points(std::uint32_t level) const { return points_.count(level) != 0; }
-  bool has_lookup(std::uint32_t level, LookupBackend backend) const { return lookups_.count({level, backend}) != 0; }
+  bool has_lookup(std::uint32_t level, LookupBackend backend) const;
   void install_points(std::uint32_t level, std::unique_ptr<GpuPointCloud> points);
   void install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table);
   void evict_level(std::uint32_t level);

@@ -315,7 +315,7 @@ TEST_F(RenderCli, JsonStatsCountASlotForEveryVoxelPixelAndABillboardForEveryDist
     const auto& stats = frame["stats"];
     EXPECT_EQ(frame["image"], out.string());
     EXPECT_EQ(stats["level"].get<int>(), 4);
-    EXPECT_EQ(stats["objects_drawn"].get<int>(), 1);
+    EXPECT_EQ(stats["instances_drawn"].get<int>(), 1);
     Image image;
     std::string error;
     ASSERT_TRUE(read_image(aux, image, error)) << error;

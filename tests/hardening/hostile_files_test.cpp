@@ -14,6 +14,7 @@
 #include <random>
 
 #include "test_support.h"
+#include "tests/fuzz/draco_glb.h"
 #include "tests/voxelize/analytic_meshes.h"
 #include "tools/inspect/inspect.h"
 #include "tools/mesh_import/mesh_import.h"
@@ -267,6 +268,47 @@ TEST(HostileFiles, EveryOpenMeshFuzzRegressionInputIsAMeshOrAVxpError) {
     ++inputs;
   }
   EXPECT_GT(inputs, 0);
+}
+
+// The same for tests/fuzz/regressions/gltf, read as fuzz_mesh_gltf reads its inputs: "glTF" starts a GLB, "DRACO" a
+// bare Draco stream (wrapped into a GLB, tests/fuzz/draco_glb.h), anything else is glTF JSON.
+TEST(HostileFiles, EveryGltfFuzzRegressionInputIsAMeshOrAVxpError) {
+  const fs::path dir = fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf";
+  int inputs = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().string());
+    std::vector<std::byte> bytes = read_file(entry.path());
+    const std::string head(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 5));
+    fs::path path = scratch_dir() / "input.gltf";
+    if (head == "DRACO") {
+      const auto glb = fuzz::draco_glb(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+      bytes.assign(reinterpret_cast<const std::byte*>(glb.data()),
+                   reinterpret_cast<const std::byte*>(glb.data()) + glb.size());
+      path = scratch_dir() / "input.glb";
+    } else if (head.rfind("glTF", 0) == 0) {
+      path = scratch_dir() / "input.glb";
+    }
+    write_file(path, bytes);
+    try {
+      (void)import_mesh(path);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a vxp::Error: " << e.what();
+    }
+    ++inputs;
+  }
+  EXPECT_GT(inputs, 0);
+}
+
+// The bufferView of a GLB's image ran past its buffer, and Debian's tinygltf handed its bytes over unchecked (an
+// out-of-bounds read; found by fuzz_mesh_gltf): refused, naming the image and the view.
+TEST(HostileFiles, AGlbImageWhoseBufferViewPassesItsBufferIsRefusedNamingTheView) {
+  const fs::path path = scratch_dir() / "image.glb";
+  write_file(path, read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf/glb-image-view-past-its-buffer"));
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("reaches past the end of its buffer"), std::string::npos) << message;
 }
 
 TEST(HostileFiles, APlyHeaderClaimingBillionsOfElementsIsABadInput) {

@@ -27,8 +27,25 @@ namespace vxp::detail {
 namespace {
 
 // tinygltf's image callback: keep the encoded bytes; OpenImageIO decodes them when a material needs them.
-bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
-                        const unsigned char* bytes, int size, void*) {
+// Debian's tinygltf 2.7 hands over an image stored in a bufferView as &buffer.data[byteOffset] and the view's
+// byteLength, unchecked against the buffer (found by fuzz_mesh_gltf, issue 25: a 4.6 KiB GLB whose image view ran
+// 2,433 bytes past its buffer was read out of bounds), so the view is checked here against `model_data`, the model
+// being loaded, whose buffers and views tinygltf has read by then.
+bool keep_encoded_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int,
+                        const unsigned char* bytes, int size, void* model_data) {
+  const auto& model = *static_cast<const tinygltf::Model*>(model_data);
+  if (image->bufferView >= 0) {
+    const tinygltf::BufferView& view = model.bufferViews.at(static_cast<std::size_t>(image->bufferView));
+    const std::size_t buffer_bytes = model.buffers.at(static_cast<std::size_t>(view.buffer)).data.size();
+    if (view.byteOffset > buffer_bytes || view.byteLength > buffer_bytes - view.byteOffset ||
+        view.byteLength != static_cast<std::size_t>(size)) {
+      if (err)
+        *err += "image[" + std::to_string(index) + "]: bufferView " + std::to_string(image->bufferView) + " (bytes " +
+                std::to_string(view.byteOffset) + "+" + std::to_string(view.byteLength) +
+                ") reaches past the end of its buffer of " + std::to_string(buffer_bytes) + " bytes";
+      return false;
+    }
+  }
   image->image.assign(bytes, bytes + size);
   image->width = image->height = 0;
   return true;
@@ -448,8 +465,8 @@ struct GltfReader {
 
 TriangleSoup import_gltf(const std::filesystem::path& path, const ImportOptions&) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(keep_encoded_image, nullptr);
   tinygltf::Model model;
+  loader.SetImageLoader(keep_encoded_image, &model);
   std::string error, warning;
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),

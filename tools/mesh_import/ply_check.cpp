@@ -268,10 +268,12 @@ std::optional<FileProblem> binary_body_problem(const std::string& bytes, const H
 
 std::optional<FileProblem> ply_problem(const std::filesystem::path& path) {
   const std::string bytes = file_contents(path);
-  // OpenMesh reads a file whose first line is "ply" or "PLY" (after trimming); anything else it refuses itself.
+  // OpenMesh reads a file whose first line is "ply" or "PLY" after trimming white space (std::isspace) from both
+  // ends; anything else it refuses itself. Trimmed only of " \t" here, "\rply" was left to OpenMesh, whose header
+  // loop then never ended (found by fuzz_mesh_openmesh, issue 25).
   std::string first = bytes.substr(0, bytes.find('\n'));
   while (!first.empty() && std::isspace(static_cast<unsigned char>(first.back()))) first.pop_back();
-  const std::size_t lead = first.find_first_not_of(" \t");
+  const std::size_t lead = first.find_first_not_of(" \t\n\v\f\r");
   if (lead == std::string::npos || (first.substr(lead) != "ply" && first.substr(lead) != "PLY")) return std::nullopt;
   Header header;
   if (auto problem = read_header(bytes, header)) return FileProblem{"header", *problem};

@@ -270,14 +270,18 @@ TEST(HostileFiles, EveryOpenMeshFuzzRegressionInputIsAMeshOrAVxpError) {
   EXPECT_GT(inputs, 0);
 }
 
-// The same for tests/fuzz/regressions/gltf, read as fuzz_mesh_gltf reads its inputs: "glTF" starts a GLB, "DRACO" a
-// bare Draco stream (wrapped into a GLB, tests/fuzz/draco_glb.h), anything else is glTF JSON.
-TEST(HostileFiles, EveryGltfFuzzRegressionInputIsAMeshOrAVxpError) {
-  const fs::path dir = fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf";
+// The same for tests/fuzz/regressions/gltf and draco, read as fuzz_mesh_gltf reads its inputs: "glTF" starts a GLB,
+// "DRACO" a bare Draco stream (wrapped into a GLB, tests/fuzz/draco_glb.h, as fuzz_mesh_draco wraps all of its
+// inputs), anything else is glTF JSON.
+TEST(HostileFiles, EveryGltfAndDracoFuzzRegressionInputIsAMeshOrAVxpError) {
   int inputs = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    SCOPED_TRACE(entry.path().string());
-    std::vector<std::byte> bytes = read_file(entry.path());
+  std::vector<fs::path> files;
+  for (const char* target : {"gltf", "draco"})
+    for (const auto& entry : fs::directory_iterator(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions" / target))
+      files.push_back(entry.path());
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.string());
+    std::vector<std::byte> bytes = read_file(file);
     const std::string head(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 5));
     fs::path path = scratch_dir() / "input.gltf";
     if (head == "DRACO") {
@@ -309,6 +313,27 @@ TEST(HostileFiles, AGlbImageWhoseBufferViewPassesItsBufferIsRefusedNamingTheView
   const std::string message = error_of([&] { import_mesh(path); });
   EXPECT_NE(message.find(path.string()), std::string::npos) << message;
   EXPECT_NE(message.find("reaches past the end of its buffer"), std::string::npos) << message;
+}
+
+// A Draco stream of 279 bytes whose header claims 197,668,439 faces made Draco allocate 2.4 GB before reading them
+// (found by fuzz_mesh_draco): refused before Draco reads it, naming the counts.
+TEST(HostileFiles, ADracoStreamClaimingMoreFacesThanItsBytesCanHoldIsRefusedBeforeDecoding) {
+  const auto stream = read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/draco/edgebreaker-face-count-oom");
+  const auto glb = fuzz::draco_glb(reinterpret_cast<const std::uint8_t*>(stream.data()), stream.size());
+  const fs::path path = scratch_dir() / "draco.glb";
+  write_file(path, std::vector<std::byte>(reinterpret_cast<const std::byte*>(glb.data()),
+                                          reinterpret_cast<const std::byte*>(glb.data()) + glb.size()));
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("197668439 faces in 279 bytes"), std::string::npos) << message;
+  // Version 1.1, 32-bit counts: 92 bytes claiming 16,843,009 faces kept Draco busy for 11 s.
+  const auto old =
+      read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/draco/edgebreaker-v1.1-face-count-slow");
+  const auto old_glb = fuzz::draco_glb(reinterpret_cast<const std::uint8_t*>(old.data()), old.size());
+  write_file(path, std::vector<std::byte>(reinterpret_cast<const std::byte*>(old_glb.data()),
+                                          reinterpret_cast<const std::byte*>(old_glb.data()) + old_glb.size()));
+  const std::string old_message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(old_message.find("16843009 faces in 92 bytes"), std::string::npos) << old_message;
 }
 
 TEST(HostileFiles, APlyHeaderClaimingBillionsOfElementsIsABadInput) {

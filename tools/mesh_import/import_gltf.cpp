@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include <fstream>
 #include <iterator>
@@ -49,6 +50,49 @@ bool keep_encoded_image(tinygltf::Image* image, const int index, std::string* er
   image->image.assign(bytes, bytes + size);
   image->width = image->height = 0;
   return true;
+}
+
+// Draco 1.5 (Debian's) allocates its corner table for the face count an edgebreaker stream's header claims, before it
+// reads anything the faces are made of: a 279-byte stream claiming 197,668,439 faces asked for 2.4 GB (found by
+// fuzz_mesh_draco, issue 25; a 92-byte version 1.1 stream of 16.8 million faces took 11 s). Real streams hold under a
+// face per byte (the assimp Draco test models: 0.14 to 0.78), so counts over 256 per byte of the stream are refused
+// before Draco reads it. The counts are read as Draco 1.5's decoder reads them (MeshEdgebreakerDecoder::
+// InitializeDecoder, MeshEdgebreakerDecoderImpl::DecodeConnectivity): after the 11-byte header ("DRACO", version,
+// geometry type, method, flags) the traversal decoder's type, then before version 2.2 the count of new vertices, then
+// the vertex and face counts; 32-bit before version 2.0, varints from it. Streams with metadata (read before the
+// connectivity) and other methods go to Draco as they are (its sequential decoder checks its face count itself).
+std::optional<std::string> draco_count_problem(const unsigned char* data, std::size_t size) {
+  if (size < 12 || std::memcmp(data, "DRACO", 5) != 0) return std::nullopt;
+  const int version = data[5] << 8 | data[6], geometry = data[7], method = data[8];
+  const int flags = data[9] | data[10] << 8;
+  constexpr int kTriangularMesh = 1, kEdgebreaker = 1, kMetadataFlag = 0x8000;
+  if (version < 0x100 || version > 0x202 || geometry != kTriangularMesh || method != kEdgebreaker ||
+      (version >= 0x103 && (flags & kMetadataFlag)))
+    return std::nullopt;
+  std::size_t at = 12;  // after the traversal decoder's type
+  auto count = [&](std::uint64_t& value) {
+    value = 0;
+    if (version < 0x200) {
+      if (size - at < 4) return false;
+      value = std::uint64_t(data[at]) | std::uint64_t(data[at + 1]) << 8 | std::uint64_t(data[at + 2]) << 16 |
+              std::uint64_t(data[at + 3]) << 24;
+      at += 4;
+      return true;
+    }
+    for (int shift = 0; at < size && shift < 64; shift += 7) {
+      const unsigned char c = data[at++];
+      value |= std::uint64_t(c & 0x7f) << shift;
+      if (!(c & 0x80)) return true;
+    }
+    return false;
+  };
+  std::uint64_t new_vertices = 0, vertices = 0, faces = 0;
+  if ((version < 0x202 && !count(new_vertices)) || !count(vertices) || !count(faces)) return std::nullopt;
+  const std::uint64_t most = 1024 + 256 * std::uint64_t(size);
+  if (faces > most || vertices > most || new_vertices > most)
+    return "the stream's header claims " + std::to_string(vertices) + " vertices and " + std::to_string(faces) +
+           " faces in " + std::to_string(size) + " bytes (at most " + std::to_string(most) + " each are believed)";
+  return std::nullopt;
 }
 
 // Debian's tinygltf rejects a primitive whose indices accessor has no bufferView ("accessor[N] invalid
@@ -322,9 +366,10 @@ struct GltfReader {
     if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size() ||
         view.byteOffset + view.byteLength > model.buffers[view.buffer].data.size())
       throw_bad_input(path, here, "buffer view " + std::to_string(view_index) + " reaches past its buffer");
+    const unsigned char* stream = model.buffers[view.buffer].data.data() + view.byteOffset;
+    if (auto problem = draco_count_problem(stream, view.byteLength)) throw_bad_input(path, here, *problem);
     draco::DecoderBuffer buffer;
-    buffer.Init(reinterpret_cast<const char*>(model.buffers[view.buffer].data.data() + view.byteOffset),
-                view.byteLength);
+    buffer.Init(reinterpret_cast<const char*>(stream), view.byteLength);
     draco::Decoder decoder;
     auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
     if (!decoded.ok()) throw_bad_input(path, here, "Draco cannot decode it: " + decoded.status().error_msg_string());

@@ -1,7 +1,7 @@
 # tools/: the offline stages (each a library that tests call) and the `vxp` command line over them.
 
 # Helpers every tool shares: progress bars, atomic output files.
-add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp)
+add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp common/interrupt.cpp)
 target_include_directories(vxp_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vxp_tool_common PUBLIC vxp_formats PRIVATE vxp_warnings)
 

@@ -7,12 +7,15 @@
 #include <benchmark/benchmark.h>
 
 #include <openvdb/tools/MeshToVolume.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include "tools/common/progress.h"
+#include "tools/voxelize/surface_voxelizer.h"
 #include "tools/voxelize/voxelize.h"
 
 namespace {
@@ -33,6 +36,29 @@ void run_vxp(benchmark::State& state, const std::string& path, std::uint32_t lev
     vxp::VoxelGridSet grids = vxp::voxelize(soup, options, path);
     voxels = grids.surface->activeVoxelCount();
     benchmark::DoNotOptimize(grids);
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["triangles/s"] =
+      benchmark::Counter(static_cast<double>(soup.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The voxelize stage of `vxp convert`: every tile's voxels with their attributes, in Morton order, no grids.
+void run_vxp_stream(benchmark::State& state, const std::string& path, std::uint32_t level) {
+  const vxp::TriangleSoup& soup = soup_of(path);
+  vxp::VoxelizeOptions options;
+  options.level = level;
+  std::uint64_t voxels = 0;
+  for (auto _ : state) {
+    const vxp::SurfaceVoxelizer voxelizer(soup, options, path);
+    tbb::enumerable_thread_specific<std::vector<vxp::SurfaceVoxel>> out;
+    tbb::parallel_for(std::size_t(0), voxelizer.tile_count(), [&](std::size_t i) {
+      auto& v = out.local();
+      v.clear();
+      voxelizer.voxelize_tile(i, v);
+    });
+    voxels = voxelizer.stats().voxels;
   }
   state.counters["voxels"] = static_cast<double>(voxels);
   state.counters["triangles/s"] =
@@ -73,6 +99,10 @@ void register_model(const std::string& name, const std::string& path, std::initi
   for (const std::uint32_t level : levels) {
     const std::string suffix = name + "/level" + std::to_string(level);
     benchmark::RegisterBenchmark(("vxp_voxelize/" + suffix).c_str(), run_vxp, path, level)
+        ->Unit(benchmark::kSecond)
+        ->Iterations(1)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("vxp_voxelize_stream/" + suffix).c_str(), run_vxp_stream, path, level)
         ->Unit(benchmark::kSecond)
         ->Iterations(1)
         ->UseRealTime();

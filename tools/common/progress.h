@@ -8,6 +8,8 @@
 #include <mutex>
 #include <string>
 
+#include "tools/common/interrupt.h"
+
 namespace vxp {
 
 class Progress {
@@ -22,7 +24,8 @@ class Progress {
   void advance(std::uint64_t amount = 1);
   void finish();
   std::uint64_t done() const { return done_.load(std::memory_order_relaxed); }
-  bool cancelled() const { return false; }
+  // True once Ctrl-C (SIGINT) or SIGTERM arrived inside an InterruptScope (tools/common/interrupt.h).
+  bool cancelled() const { return interrupt_requested(); }
 
   // A progress that draws nothing, for library callers and tests that do not want one.
   static Progress& silent();

@@ -24,8 +24,8 @@ openvdb::math::Transform::Ptr index_to_object(const GridTransform& grid) {
 }
 
 template <typename GridT>
-typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::filesystem::path& path,
-                              const char* name) {
+typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::filesystem::path& path, const char* name,
+                              bool required = true) {
   for (const auto& grid : *grids)
     if (grid && grid->getName() == name) {
       auto typed = openvdb::gridPtrCast<GridT>(grid);
@@ -34,6 +34,7 @@ typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::fi
                         "is a " + grid->type() + ", expected " + GridT::gridType());
       return typed;
     }
+  if (!required) return nullptr;
   throw_bad_input(path, std::string("grid '") + name + "'", "missing (not a file written by 'vxp voxelize'?)");
 }
 
@@ -85,6 +86,7 @@ void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& set)
   add(set.uv, "uv", openvdb::VEC_INVARIANT, true);
   add(set.albedo, "albedo", openvdb::VEC_INVARIANT, true);
   add(set.material, "material", openvdb::VEC_INVARIANT, false);
+  if (set.centroid) add(set.centroid, "centroid", openvdb::VEC_CONTRAVARIANT_RELATIVE, true);
 
   openvdb::MetaMap meta;
   meta.insertMeta("vxp_level", openvdb::Int32Metadata(static_cast<std::int32_t>(set.grid.finest_level)));
@@ -130,6 +132,7 @@ VoxelGridSet read_voxel_vdb(const std::filesystem::path& path) {
   set.uv = find_grid<openvdb::Vec3SGrid>(grids, path, "uv");
   set.albedo = find_grid<openvdb::Vec3SGrid>(grids, path, "albedo");
   set.material = find_grid<openvdb::Int32Grid>(grids, path, "material");
+  set.centroid = find_grid<openvdb::Vec3SGrid>(grids, path, "centroid", /*required=*/false);
   const int level = find_meta<std::int32_t>(*meta, path, "vxp_level");
   if (level < 1 || level > 30) throw_bad_input(path, "metadata 'vxp_level'", "out of range: " + std::to_string(level));
   set.grid.finest_level = static_cast<std::uint32_t>(level);

@@ -11,12 +11,15 @@
 //   Where the parts nearly cancel (|sum of area-weighted normals| < 1/4 of their total area: the two sides of a
 //   thin sheet, or a sharp fold, share the voxel), the normal of the largest part is used instead, so the voxel
 //   shows one side rather than a meaningless average. A cell touched only along an edge or at a point (zero
-//   area inside) takes the mean unit normal of the triangles touching it.
+//   area inside) weighs those parts equally: the mean unit normal of the triangles touching it (and the mean of
+//   their colours and centroids), the same test for cancelling sides.
 // - uv: the texture coordinates at the centroid of the largest part (never averaged: that would mix uv charts
 //   across seams). glTF convention, v down.
 // - albedo: the area-weighted mean, in linear RGB, of (material factor x texture sampled bilinearly at the uv of
 //   each part's centroid).
 // - material: the material of the largest part.
+// - centroid (where the surface lies in the cell, for sub-voxel accuracy): the area-weighted centroid of the
+//   parts (zero area: the mean of their centroids), relative to the cell's centre, in voxels.
 // Ties between parts are broken by triangle order, so the result is deterministic.
 //
 // An attribute that is the same on every voxel (uv of a mesh without texture coordinates; albedo of untextured
@@ -27,11 +30,12 @@
 //
 // Triangles with a non-finite corner, and triangles of exactly zero area, are skipped and counted.
 //
-// Cost: the grid is cut into 64^3 tiles, triangles are binned into the tiles they meet, tiles are voxelized in
-// parallel (TBB) each by one thread in triangle order; the output does not depend on the thread count. Memory is
-// the OpenVDB grids (one dense leaf per 8^3 block per non-uniform attribute: ~6 KB per Vec3 leaf, ~64 voxels
-// per leaf on a surface) plus ~40 MB of scratch per thread and 8 bytes per (triangle, tile) pair. Measured:
-// Stanford Bunny at level 12, 57.4 M voxels, 6.1 GB peak RSS.
+// Cost: the grid is cut into 32^3 tiles, triangles are binned into the tiles they meet, tiles are voxelized in
+// parallel (TBB) each by one thread in triangle order (surface_voxelizer.h: how a triangle is cut into its
+// cells); the output does not depend on the thread count. Memory is the OpenVDB grids (one dense leaf per 8^3
+// block per non-uniform attribute: ~6 KB per Vec3 leaf, ~64 voxels per leaf on a surface) plus 2 MiB of
+// scratch per thread and 8 bytes per (triangle, tile) pair. `vxp convert` does not build these grids: it
+// streams the voxelizer's tiles into the package (tools/convert/).
 #pragma once
 
 #include <cstdint>
@@ -88,6 +92,9 @@ struct VoxelGridSet {
   openvdb::Vec3SGrid::Ptr uv;        // (u, v, 0)
   openvdb::Vec3SGrid::Ptr albedo;    // linear RGB
   openvdb::Int32Grid::Ptr material;  // index into the source's materials (glTF material order; OBJ: order of first use)
+  // Where the surface lies in each voxel (see above), relative to the voxel's centre, in voxels; files
+  // written before it existed have none (null).
+  openvdb::Vec3SGrid::Ptr centroid;
 };
 
 // The padded bounding cube at `level`: voxel size = longest side / (2^level - 2.5), centred on the bounds, so
@@ -102,9 +109,10 @@ GridTransform padded_bounding_grid(const TriangleSoup& soup, std::uint32_t level
 VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, const std::string& source,
                       VoxelizeStats* stats = nullptr);
 
-// Writes the grid set as an OpenVDB file (atomically: a temporary beside `path`, renamed when complete) with
-// file metadata vxp_level (int), vxp_origin (vec3d), vxp_voxel_size (double), vxp_bounds_min/max (vec3d),
-// vxp_source (string), vxp_parameters (JSON string), vxp_albedo_space = "linear", vxp_uv_convention.
+// Writes the grid set (the centroid grid too, where there is one) as an OpenVDB file (atomically: a temporary beside
+// `path`, renamed when complete) with file metadata vxp_level (int), vxp_origin (vec3d), vxp_voxel_size (double),
+// vxp_bounds_min/max (vec3d), vxp_source (string), vxp_parameters (JSON string), vxp_albedo_space = "linear",
+// vxp_uv_convention.
 void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& grids);
 
 // Adds to grids.surface every voxel that the exterior cannot reach: the exterior is flooded from the grid's
@@ -115,7 +123,8 @@ void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& grid
 std::uint64_t fill_interior(VoxelGridSet& grids);
 
 // Reads a file written by write_voxel_vdb. Throws vxp::Error(bad_input) naming the file and the grid or metadata
-// item that is missing or of the wrong type, or if the file is not an OpenVDB file.
+// item that is missing or of the wrong type, or if the file is not an OpenVDB file. The centroid grid is
+// optional (null when absent).
 VoxelGridSet read_voxel_vdb(const std::filesystem::path& path);
 
 // Peak resident set size of this process so far, in bytes (getrusage).

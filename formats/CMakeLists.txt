@@ -1,6 +1,7 @@
 # vxp_formats: the package format. Knows bytes only: no GL, no mesh libraries.
 add_library(vxp_formats STATIC
   src/codec.cpp
+  src/coarse_occupancy.cpp
   src/error.cpp
   src/lod_points.cpp
   src/lod_points_codec.cpp
@@ -11,7 +12,9 @@ add_library(vxp_formats STATIC
   src/package_layout.cpp
   src/package_reader.cpp
   src/package_writer.cpp
-  src/proxy_mesh.cpp)
+  src/proxy_mesh.cpp
+  src/surface_offsets.cpp
+  src/zstd_stream.cpp)
 add_library(vxp::formats ALIAS vxp_formats)
 set_target_properties(vxp_formats PROPERTIES EXPORT_NAME formats)
 target_include_directories(vxp_formats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

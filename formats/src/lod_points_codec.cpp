@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <mutex>
 
 #include "vxp/formats/error.h"
 #include "vxp/formats/occupancy_code.h"
@@ -57,23 +59,6 @@ std::uint8_t zigzag8(std::uint8_t delta) {
 }
 std::uint8_t unzigzag8(std::uint8_t z) { return static_cast<std::uint8_t>((z >> 1) ^ (0u - (z & 1u))); }
 
-class PlaneWriter {
- public:
-  PlaneWriter(std::byte* planes, std::size_t count) : planes_(planes), count_(count) {}
-  void put16(int plane, std::size_t i, std::uint16_t value, std::uint16_t previous) {
-    const std::uint16_t z = zigzag16(static_cast<std::uint16_t>(value - previous));
-    planes_[plane * count_ + i] = std::byte(z & 0xff);
-    planes_[(plane + 1) * count_ + i] = std::byte(z >> 8);
-  }
-  void put8(int plane, std::size_t i, std::uint8_t value, std::uint8_t previous) {
-    planes_[plane * count_ + i] = std::byte(zigzag8(static_cast<std::uint8_t>(value - previous)));
-  }
-
- private:
-  std::byte* planes_;
-  std::size_t count_;
-};
-
 // The running sums of one delta-coded field: set(i, value) for each point. One field at a time keeps the
 // loops short and sequential over two planes (or one), which is several times faster than point by point.
 template <class Set>
@@ -124,44 +109,100 @@ double normal_max_error_degrees(unsigned normal_bits) {
   }
 }
 
-std::vector<std::byte> encode_lod_points(std::span<const PointRecord> records, std::uint32_t level,
-                                         unsigned normal_bits) {
+namespace {
+
+// snorm16 -> q at `bits` for every snorm16 (to_bits, tabulated once per bit count: the encoder's inner loop).
+const std::int16_t* quantizer(unsigned bits) {
+  if (bits < 2 || bits > 16) throw Error(ErrorKind::usage, "normal bits " + std::to_string(bits) + " outside 2..16");
+  static std::once_flag once[17];
+  static std::unique_ptr<std::int16_t[]> tables[17];
+  std::call_once(once[bits], [bits] {
+    tables[bits] = std::make_unique<std::int16_t[]>(65536);
+    for (std::uint32_t s = 0; s < 65536; ++s)
+      tables[bits][s] = static_cast<std::int16_t>(to_bits(static_cast<std::uint16_t>(s), bits));
+  });
+  return tables[bits].get();
+}
+
+}  // namespace
+
+std::uint32_t normal_at_rest(std::uint32_t packed, unsigned normal_bits) {
+  const std::int16_t* quantize = quantizer(normal_bits);
+  return std::uint32_t(to_snorm16(quantize[packed & 0xffff], normal_bits)) |
+         std::uint32_t(to_snorm16(quantize[packed >> 16], normal_bits)) << 16;
+}
+
+LodPointsEncoder::LodPointsEncoder(std::uint32_t level, unsigned normal_bits)
+    : level_(level), normal_bits_(normal_bits), cells_(3 * std::min<std::uint32_t>(level, 16)) {
   if (normal_bits < kMinNormalBits || normal_bits > 16)
     throw Error(ErrorKind::usage,
                 "normal bits " + std::to_string(normal_bits) + " outside " + std::to_string(kMinNormalBits) + "..16");
   if (level > 16) throw Error(ErrorKind::usage, "lod_points level " + std::to_string(level) + " is above 16");
-  const std::string where = "lod_points[" + std::to_string(level) + "]";
-  std::vector<std::uint64_t> codes(records.size());
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    const PointRecord& r = records[i];
-    if (r.x >> level || r.y >> level || r.z >> level)
-      throw Error(ErrorKind::usage, where + ": point " + std::to_string(i) + " lies outside the level's grid");
-    codes[i] = morton_code(r.x, r.y, r.z);
-    if (i > 0 && codes[i] <= codes[i - 1])
-      throw Error(ErrorKind::usage, where + ": point " + std::to_string(i) + " breaks Morton order");
-  }
-  const auto cells = encode_occupancy(codes, 3 * level);
-  const std::size_t n = records.size();
-  const LodPointsHeader header{level, normal_bits, n, cells.size(), 0};
-  std::vector<std::byte> raw(sizeof header + cells.size() + plane_count * n);
-  std::memcpy(raw.data(), &header, sizeof header);
-  std::copy(cells.begin(), cells.end(), reinterpret_cast<std::uint8_t*>(raw.data() + sizeof header));
-  PlaneWriter planes(raw.data() + sizeof header + cells.size(), n);
-  PointRecord previous{};
-  std::int32_t previous_q[2] = {0, 0};
+}
+
+void LodPointsEncoder::append(std::uint64_t code, const PointRecord& record) {
+  append(std::span(&code, 1), std::span(&record, 1));
+}
+
+void LodPointsEncoder::append(std::span<const std::uint64_t> codes, std::span<const PointRecord> records) {
+  if (codes.size() != records.size())
+    throw Error(ErrorKind::usage, "lod_points: " + std::to_string(codes.size()) + " codes for " +
+                                      std::to_string(records.size()) + " records");
+  const std::size_t base = count(), n = records.size();
+  const std::int16_t* quantize = quantizer(normal_bits_);
+  std::uint8_t* plane[plane_count];
+  for (int p = 0; p < plane_count; ++p) plane[p] = planes_[p].extend(n);
   for (std::size_t i = 0; i < n; ++i) {
     const PointRecord& r = records[i];
-    const std::int32_t q[2] = {to_bits(r.normal & 0xffff, normal_bits), to_bits(r.normal >> 16, normal_bits)};
+    const std::uint64_t code = codes[i];
+    if (r.x >> level_ || r.y >> level_ || r.z >> level_ || (base + i > 0 && code <= previous_code_)) {
+      for (auto& p : planes_) p.truncate(base + i);  // keep what was appended
+      throw Error(ErrorKind::usage,
+                  "lod_points[" + std::to_string(level_) + "]: point " + std::to_string(base + i) +
+                      (r.x >> level_ || r.y >> level_ || r.z >> level_ ? " lies outside the level's grid"
+                                                                       : " breaks Morton order"));
+    }
+    cells_.append(code);
+    previous_code_ = code;
+    auto put16 = [&](int p, std::uint16_t value, std::uint16_t previous) {
+      const std::uint16_t z = zigzag16(static_cast<std::uint16_t>(value - previous));
+      plane[p][i] = static_cast<std::uint8_t>(z & 0xff);
+      plane[p + 1][i] = static_cast<std::uint8_t>(z >> 8);
+    };
+    const std::int32_t q[2] = {quantize[r.normal & 0xffff], quantize[r.normal >> 16]};
     for (int c = 0; c < 2; ++c)
-      planes.put16(normal_x_lo + 2 * c, i, static_cast<std::uint16_t>(q[c]), static_cast<std::uint16_t>(previous_q[c]));
-    planes.put16(u_lo, i, r.uv & 0xffff, previous.uv & 0xffff);
-    planes.put16(v_lo, i, r.uv >> 16, previous.uv >> 16);
-    for (int k = 0; k < 4; ++k) planes.put8(red + k, i, byte_of(r.srgba, k), byte_of(previous.srgba, k));
-    planes.put16(material_lo, i, r.material, previous.material);
-    previous = r;
-    previous_q[0] = q[0];
-    previous_q[1] = q[1];
+      put16(normal_x_lo + 2 * c, static_cast<std::uint16_t>(q[c]), static_cast<std::uint16_t>(previous_q_[c]));
+    put16(u_lo, r.uv & 0xffff, previous_.uv & 0xffff);
+    put16(v_lo, r.uv >> 16, previous_.uv >> 16);
+    for (int k = 0; k < 4; ++k)
+      plane[red + k][i] = zigzag8(static_cast<std::uint8_t>(byte_of(r.srgba, k) - byte_of(previous_.srgba, k)));
+    put16(material_lo, r.material, previous_.material);
+    previous_ = r;
+    previous_q_[0] = q[0];
+    previous_q_[1] = q[1];
   }
+}
+
+std::uint64_t LodPointsEncoder::raw_size() const {
+  return sizeof(LodPointsHeader) + cells_.size() + plane_count * count();
+}
+
+std::vector<std::span<const std::byte>> LodPointsEncoder::raw_pieces() {
+  header_ = LodPointsHeader{level_, normal_bits_, count(), cells_.size(), 0};
+  std::vector<std::span<const std::byte>> pieces;
+  pieces.push_back(std::as_bytes(std::span(&header_, 1)));
+  for (const auto& depth : cells_.depths()) pieces.push_back(std::as_bytes(depth.span()));
+  for (const auto& plane : planes_) pieces.push_back(std::as_bytes(plane.span()));
+  return pieces;
+}
+
+std::vector<std::byte> encode_lod_points(std::span<const PointRecord> records, std::uint32_t level,
+                                         unsigned normal_bits) {
+  LodPointsEncoder encoder(level, normal_bits);
+  for (const PointRecord& r : records) encoder.append(r);
+  std::vector<std::byte> raw;
+  raw.reserve(encoder.raw_size());
+  for (const auto piece : encoder.raw_pieces()) raw.insert(raw.end(), piece.begin(), piece.end());
   return raw;
 }
 

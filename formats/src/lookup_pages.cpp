@@ -10,6 +10,7 @@
 #include "vxp/formats/occupancy_code.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
+#include "vxp/formats/zstd_stream.h"
 
 namespace vxp {
 
@@ -77,26 +78,51 @@ void LookupPagesBuilder::add_page(std::array<std::uint32_t, 3> page, std::span<c
                                         " in Morton order of their cells");
     codes[k] = occupied[k].first;
   }
-  const auto code = encode_occupancy(codes, page_bits_);
-  const auto raw = std::as_bytes(std::span(code));
+  add_encoded_page(encode_lookup_page(page, codes, page_bits_, first_point, codec_, zstd_level_));
+}
+
+EncodedPage encode_lookup_page(std::array<std::uint32_t, 3> page, std::span<const std::uint64_t> local_codes,
+                               unsigned page_bits, std::uint64_t first_point, pkg::Codec codec, int zstd_level,
+                               ZstdContext* context) {
+  if (local_codes.empty())
+    throw Error(ErrorKind::usage, "lookup page " + page_name(page.data()) + " is empty; empty pages are not stored");
+  const auto code = encode_occupancy(local_codes, page_bits);
+  return encode_lookup_page(page, code, static_cast<std::uint32_t>(local_codes.size()), first_point, codec, zstd_level,
+                            context);
+}
+
+EncodedPage encode_lookup_page(std::array<std::uint32_t, 3> page, std::span<const std::uint8_t> occupancy,
+                               std::uint32_t point_count, std::uint64_t first_point, pkg::Codec codec, int zstd_level,
+                               ZstdContext* context) {
+  if (point_count == 0)
+    throw Error(ErrorKind::usage, "lookup page " + page_name(page.data()) + " is empty; empty pages are not stored");
+  const auto raw = std::as_bytes(occupancy);
   // A page of a few cells does not shrink under zstd (frame header and block header); it is stored as is.
-  auto stored = encode(codec_, raw, zstd_level_);
-  pkg::Codec page_codec = codec_;
-  if (stored.size() >= raw.size()) {
-    stored.assign(raw.begin(), raw.end());
+  EncodedPage out;
+  pkg::Codec page_codec = codec;
+  if (codec == pkg::Codec::zstd && context)
+    out.stored = context->compress(raw, zstd_level);
+  else
+    out.stored = encode(codec, raw, zstd_level);
+  if (out.stored.size() >= raw.size()) {
+    out.stored.assign(raw.begin(), raw.end());
     page_codec = pkg::Codec::none;
   }
-  PageEntry e{};
+  PageEntry& e = out.entry;
   std::copy(page.begin(), page.end(), e.page);
   e.codec = static_cast<std::uint32_t>(page_codec);
-  e.offset = bytes_.size();
-  e.stored_size = static_cast<std::uint32_t>(stored.size());
+  e.stored_size = static_cast<std::uint32_t>(out.stored.size());
   e.raw_size = static_cast<std::uint32_t>(raw.size());
-  e.checksum = checksum(stored);
+  e.checksum = checksum(out.stored);
   e.first_point = first_point;
   e.point_count = point_count;
-  entries_.push_back(e);
-  bytes_.insert(bytes_.end(), stored.begin(), stored.end());
+  return out;
+}
+
+void LookupPagesBuilder::add_encoded_page(EncodedPage page) {
+  page.entry.offset = bytes_.size();
+  entries_.push_back(page.entry);
+  bytes_.insert(bytes_.end(), page.stored.begin(), page.stored.end());
 }
 
 void LookupPagesBuilder::write(PackageWriter& writer) {

@@ -14,34 +14,58 @@ unsigned top_bits(unsigned bits) { return bits - 3 * (depth_of(bits) - 1); }
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_occupancy(std::span<const std::uint64_t> codes, unsigned bits) {
+OccupancyEncoder::OccupancyEncoder(unsigned bits) : bits_(bits) {
   if (bits > 63) throw Error(ErrorKind::usage, "occupancy code of " + std::to_string(bits) + "-bit cells");
-  for (std::size_t i = 0; i < codes.size(); ++i) {
-    if (codes[i] >> bits != 0)
-      throw Error(ErrorKind::usage,
-                  "occupancy code: cell " + std::to_string(codes[i]) + " is not below 2^" + std::to_string(bits));
-    if (i > 0 && codes[i] <= codes[i - 1])
-      throw Error(ErrorKind::usage, "occupancy code: cells are not strictly increasing at " + std::to_string(i));
-  }
-  std::vector<std::uint8_t> out;
-  if (codes.empty() || bits == 0) return out;
-  // Level by level from the top: at each depth the nodes are the distinct prefixes of the codes, in
-  // increasing order (the codes are sorted), and each node's mask holds the next 3-bit digit of its children.
-  const unsigned depth = depth_of(bits);
-  for (unsigned d = 0; d < depth; ++d) {
-    const unsigned width = d == 0 ? top_bits(bits) : 3;
-    const unsigned below = bits - (top_bits(bits) + 3 * d);  // bits below this depth's digit
-    std::uint64_t node = ~0ull;                              // no prefix: codes are below 2^63
-    for (const std::uint64_t code : codes) {
-      const std::uint64_t parent = code >> (below + width);
-      const unsigned digit = static_cast<unsigned>(code >> below) & 7u;
-      if (parent != node) {
-        out.push_back(0);
-        node = parent;
-      }
-      out.back() |= static_cast<std::uint8_t>(1u << digit);
+  top_ = bits == 0 ? 0 : top_bits(bits);
+  masks_.resize(bits == 0 ? 0 : depth_of(bits));
+}
+
+void OccupancyEncoder::append(std::uint64_t code) {
+  if (code >> bits_ != 0)
+    throw Error(ErrorKind::usage,
+                "occupancy code: cell " + std::to_string(code) + " is not below 2^" + std::to_string(bits_));
+  if (count_ > 0 && code <= last_)
+    throw Error(ErrorKind::usage, "occupancy code: cells are not strictly increasing at " + std::to_string(count_));
+  // From the deepest depth up: a new prefix at depth d starts a mask there; the first depth whose prefix is
+  // unchanged only gains a bit, and every depth above it is unchanged too.
+  const std::uint64_t previous = last_;
+  const bool first = count_ == 0;
+  last_ = code;
+  ++count_;
+  for (std::size_t d = masks_.size(); d-- > 0;) {
+    const unsigned below = static_cast<unsigned>(3 * (masks_.size() - 1 - d));
+    const unsigned width = d == 0 ? top_ : 3;
+    const unsigned digit = static_cast<unsigned>(code >> below) & 7u;
+    if (!first && (code >> (below + width)) == (previous >> (below + width))) {
+      masks_[d].back() |= static_cast<std::uint8_t>(1u << digit);
+      return;
     }
+    masks_[d].push_back(static_cast<std::uint8_t>(1u << digit));
   }
+}
+
+std::uint64_t OccupancyEncoder::size() const {
+  std::uint64_t n = 0;
+  for (const auto& m : masks_) n += m.size();
+  return n;
+}
+
+void OccupancyEncoder::write_to(std::vector<std::uint8_t>& out) const {
+  // No reserve: callers append many small codes to one buffer, which must keep growing geometrically.
+  for (const auto& m : masks_) out.insert(out.end(), m.data(), m.data() + m.size());
+}
+
+void OccupancyEncoder::clear() {
+  for (auto& m : masks_) m.truncate(0);
+  count_ = 0;
+  last_ = 0;
+}
+
+std::vector<std::uint8_t> encode_occupancy(std::span<const std::uint64_t> codes, unsigned bits) {
+  OccupancyEncoder encoder(bits);
+  for (const std::uint64_t code : codes) encoder.append(code);
+  std::vector<std::uint8_t> out;
+  encoder.write_to(out);
   return out;
 }
 

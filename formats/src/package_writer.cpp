@@ -114,6 +114,12 @@ void PackageWriter::add_encoded(const SectionInfo& entry, std::span<const std::b
                   0};
   write_at_end(stored);
   toc_.push_back(e);
+  // An empty section (level 0's lookup pages) would start where the next one does; readers sort sections by
+  // offset to find overlaps, and one that sorts the two the other way round sees an overlap. Keep offsets apart.
+  if (stored.empty()) {
+    static const std::byte zeros[pkg::kSectionAlignment] = {};
+    write_at_end(zeros);
+  }
 }
 
 void PackageWriter::copy_from(const PackageReader& source, const std::function<bool(const SectionInfo&)>& keep) {
@@ -121,7 +127,7 @@ void PackageWriter::copy_from(const PackageReader& source, const std::function<b
     if (keep(s)) add_encoded(s, source.stored(s));
 }
 
-void PackageWriter::commit() {
+std::vector<SectionInfo> PackageWriter::commit() {
   if (committed_) throw Error(ErrorKind::usage, target_.string() + ": package committed twice");
   pad_to_alignment();
   pkg::Header header{};
@@ -158,6 +164,13 @@ void PackageWriter::commit() {
     ::fsync(dir);
     ::close(dir);
   }
+  std::vector<SectionInfo> sections;
+  sections.reserve(toc_.size());
+  for (const auto& e : toc_)
+    sections.push_back(SectionInfo{static_cast<pkg::SectionKind>(e.kind), e.level, e.offset, e.stored_size, e.raw_size,
+                                   static_cast<pkg::Codec>(e.codec), e.flags, e.checksum, e.item_count,
+                                   pkg::is_known_kind(e.kind)});
+  return sections;
 }
 
 }  // namespace vxp

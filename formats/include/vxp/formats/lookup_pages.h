@@ -55,6 +55,25 @@ struct PageEntry {
 };
 static_assert(sizeof(PageEntry) == 64);
 
+class ZstdContext;
+
+// The stored form of one page: its directory entry (offset not yet set) and bytes.
+struct EncodedPage {
+  PageEntry entry{};
+  std::vector<std::byte> stored;
+};
+// Encodes one page from the Morton codes of its occupied cells inside the page (strictly increasing, below
+// 2^page_bits), whose points are [first_point, first_point + count): the occupancy code, compressed with
+// `codec` where that makes it smaller (a page of a few cells is stored as is). Thread-safe with a context per
+// thread (null: one made for the call). Throws vxp::Error (usage) for codes out of order or an empty page.
+EncodedPage encode_lookup_page(std::array<std::uint32_t, 3> page, std::span<const std::uint64_t> local_codes,
+                               unsigned page_bits, std::uint64_t first_point, pkg::Codec codec = pkg::Codec::zstd,
+                               int zstd_level = kDefaultZstdLevel, ZstdContext* context = nullptr);
+// The same from the page's occupancy code (occupancy_code.h) of `point_count` cells, already encoded.
+EncodedPage encode_lookup_page(std::array<std::uint32_t, 3> page, std::span<const std::uint8_t> occupancy,
+                               std::uint32_t point_count, std::uint64_t first_point, pkg::Codec codec, int zstd_level,
+                               ZstdContext* context);
+
 // Collects the pages of one level and writes its page_directory and lookup_pages sections.
 class LookupPagesBuilder {
  public:
@@ -65,6 +84,9 @@ class LookupPagesBuilder {
   // Throws vxp::Error (usage) for either.
   void add_page(std::array<std::uint32_t, 3> page, std::span<const std::uint32_t> cells, std::uint64_t first_point,
                 std::uint32_t point_count);
+  // A page encoded by encode_lookup_page (pages made in parallel, then added in any order).
+  void add_encoded_page(EncodedPage page);
+  std::size_t page_count() const { return entries_.size(); }
   // Sorts the directory by Morton code of the page coordinate and appends both sections.
   void write(PackageWriter& writer);
 

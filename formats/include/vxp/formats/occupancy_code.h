@@ -12,7 +12,36 @@
 #include <string>
 #include <vector>
 
+#include "vxp/formats/byte_buffer.h"
+
 namespace vxp {
+
+// The same code built one cell at a time, for cells that arrive in Morton order (a level streamed tile by
+// tile): each depth keeps its masks apart, and a cell touches only the depths where its prefix is new
+// (amortized one mask update per cell). Memory: the masks, about a third of a byte per cell on a surface.
+class OccupancyEncoder {
+ public:
+  // Throws vxp::Error (usage) for bits > 63.
+  explicit OccupancyEncoder(unsigned bits);
+  // `code` below 2^bits, greater than every code before it. Throws vxp::Error (usage) otherwise.
+  void append(std::uint64_t code);
+  std::uint64_t count() const { return count_; }
+  // Bytes of the code so far.
+  std::uint64_t size() const;
+  // Appends the code (the depths in order) to `out`.
+  void write_to(std::vector<std::uint8_t>& out) const;
+  // The depths' masks in order: concatenated they are the code.
+  const std::vector<ByteBuffer>& depths() const { return masks_; }
+  // Empties the code, keeping its memory (one encoder for many small codes).
+  void clear();
+
+ private:
+  unsigned bits_;
+  unsigned top_;
+  std::uint64_t count_ = 0;
+  std::uint64_t last_ = 0;
+  std::vector<ByteBuffer> masks_;  // per depth
+};
 
 // Encodes `codes`, strictly increasing Morton codes below 2^bits (bits <= 63), as the occupancy code of a
 // tree of ceil(bits / 3) levels of masks: the top mask covers the highest (bits - 3 (depth - 1)) bits, so

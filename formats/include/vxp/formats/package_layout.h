@@ -1,4 +1,4 @@
-// The byte layout of a .vxp package, format 2.0. formats/SPEC.md is the normative text; the constants
+// The byte layout of a .vxp package, format 2.1. formats/SPEC.md is the normative text; the constants
 // and structs here follow it field by field. All integers are little-endian.
 #pragma once
 
@@ -12,8 +12,9 @@ namespace vxp::pkg {
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'V', 'X', 'P', '\r', '\n', 0x1A, '\n'};
 // 2.0 stores lod_points and lookup pages compactly (SPEC.md, "Version history"); 1.x packages are refused.
+// 2.1 adds the optional surface_offsets sections, which a 2.0 reader skips.
 inline constexpr std::uint16_t kFormatMajor = 2;
-inline constexpr std::uint16_t kFormatMinor = 0;
+inline constexpr std::uint16_t kFormatMinor = 1;
 
 inline constexpr std::uint64_t kHeaderSize = 64;
 inline constexpr std::uint64_t kTocEntrySize = 64;
@@ -35,6 +36,7 @@ enum class SectionKind : std::uint32_t {
   materials = 7,         // JSON: material table
   textures = 8,          // per texture: an encoded image
   coarse_occupancy = 9,  // per level: non-empty pages and blocks, for empty-space skipping
+  surface_offsets = 10,  // per level, optional (2.1): where the surface lies in each point's cell
 };
 
 enum class Codec : std::uint32_t { none = 0, zstd = 1, draco = 2 };

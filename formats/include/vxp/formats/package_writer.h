@@ -38,8 +38,10 @@ class PackageWriter {
   // Checksums are verified on the way, so a corrupted section is never carried into a new package.
   void copy_from(const PackageReader& source, const std::function<bool(const SectionInfo&)>& keep);
 
-  // Writes the TOC and header, flushes to disk and renames the file over the target.
-  void commit();
+  // Writes the TOC and header, flushes to disk and renames the file over the target. Returns the table of
+  // contents as written (what a reader of the package will see), so that a stage reports what it wrote
+  // without reading the package back.
+  std::vector<SectionInfo> commit();
 
   const std::filesystem::path& target() const { return target_; }
 

@@ -17,6 +17,7 @@ vxp_add_test(formats_tests LABEL formats
   SOURCES formats/codec_test.cpp formats/package_roundtrip_test.cpp formats/package_corruption_test.cpp
           formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp
           formats/hostile_input_test.cpp formats/occupancy_code_test.cpp formats/lod_points_codec_test.cpp
+          formats/lod_points_stream_test.cpp formats/surface_offsets_codec_test.cpp
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
@@ -34,8 +35,8 @@ target_compile_definitions(render_cli_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vx
 add_dependencies(render_cli_tests vxp)
 vxp_add_test(svo_tests LABEL tools
   SOURCES svo/sparse_voxel_octree_test.cpp svo/package_sections_test.cpp svo/package_stages_test.cpp
-          voxelize/analytic_meshes.cpp
-  LIBS vxp_package_stages vxp_inspect)
+          svo/octree_stream_test.cpp svo/surface_offsets_test.cpp voxelize/analytic_meshes.cpp
+  LIBS vxp_convert vxp_package_stages vxp_inspect)
 vxp_add_test(proxy_tests LABEL tools
   SOURCES proxy/enclosing_proxy_test.cpp voxelize/analytic_meshes.cpp LIBS vxp_proxy vxp_package_stages)
 vxp_add_test(render_tests LABEL render
@@ -80,7 +81,7 @@ if(VXP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 # The batch: vxp convert IN... -o DIR/ -j N (manifest, skips, failures, determinism, a killed batch).
-vxp_add_test(batch_tests LABEL tools SOURCES batch/batch_convert_test.cpp)
+vxp_add_test(batch_tests LABEL tools SOURCES batch/batch_convert_test.cpp batch/interrupt_test.cpp)
 target_compile_definitions(batch_tests PRIVATE VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(batch_tests vxp)
 # Hardening (issue 8): malformed and hostile files, outputs that cannot be written, and the numerical stress suite

@@ -1,7 +1,7 @@
 # tools/: the offline stages (each a library that tests call) and the `vxp` command line over them.
 
 # Helpers every tool shares: progress bars, atomic output files.
-add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp common/interrupt.cpp)
+add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp common/interrupt.cpp common/package_update.cpp)
 target_include_directories(vxp_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vxp_tool_common PUBLIC vxp_formats PRIVATE vxp_warnings)
 
@@ -16,9 +16,11 @@ target_include_directories(vxp_inspect SYSTEM PRIVATE $<TARGET_PROPERTY:OpenMesh
 set(VXP_OPENMESH_COLOR_FLAGS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized> CACHE INTERNAL "")
 add_subdirectory(mesh_import)
 add_subdirectory(voxelize)
+add_subdirectory(lookup)
 add_subdirectory(svo)
 add_subdirectory(proxy)
 add_subdirectory(render)
+add_subdirectory(convert)
 add_subdirectory(batch)
 add_subdirectory(bench)
 

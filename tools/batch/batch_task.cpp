@@ -9,7 +9,8 @@
 #include <cstring>
 #include <ctime>
 
-#include "conversion.h"
+#include "tools/common/interrupt.h"
+#include "tools/convert/convert.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/error.h"
 
@@ -69,13 +70,28 @@ BatchItem run_batch_item(const std::filesystem::path& outdir, BatchItem item, co
       hooks.warning = [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); };
       const nlohmann::json report = convert_mesh(item.input, item.output, parameters, hooks);
       for (const auto& s : report["stages"])
-        std::fprintf(stderr, "  %-20s %8.2f s   peak RSS %7.0f MiB\n", s["stage"].get<std::string>().c_str(),
-                     s["seconds"].get<double>(), s["peak_rss_bytes_after"].get<double>() / 1048576.0);
+        std::fprintf(stderr, "  %-20s %8.2f CPU s\n", s["stage"].get<std::string>().c_str(),
+                     s["cpu_seconds"].get<double>());
+      for (const auto& p : report["phases"])
+        std::fprintf(stderr, "  %-20s %8.2f s   peak RSS %7.0f MiB\n", p["phase"].get<std::string>().c_str(),
+                     p["seconds"].get<double>(), p["peak_rss_bytes_after"].get<double>() / 1048576.0);
       std::fprintf(stderr, "done: %llu voxels, %llu bytes\n",
                    static_cast<unsigned long long>(report["voxels"].get<std::uint64_t>()),
                    static_cast<unsigned long long>(report["package_bytes"].get<std::uint64_t>()));
       item.status = ItemStatus::done;
     }
+  } catch (const Interrupted&) {
+    // Recorded, then passed on: the process ends by the signal, its package's temporary file already removed.
+    item.status = ItemStatus::failed;
+    item.error = item.input.string() + ": interrupted";
+    item.seconds = elapsed();
+    item.peak_rss_bytes = peak_rss_bytes();
+    std::fprintf(stderr, "interrupted\n");
+    try {
+      write_result(outdir, item);
+    } catch (const std::exception&) {
+    }
+    throw;
   } catch (const std::bad_alloc&) {
     item.status = ItemStatus::failed;
     item.error = item.input.string() + ": out of memory";

@@ -3,10 +3,37 @@
 #include <chrono>
 #include <map>
 
+#include <signal.h>
+
 #include "batch_task.h"
 #include "process.h"
+#include "tools/common/interrupt.h"
 
 namespace vxp {
+
+namespace {
+
+// Ctrl-C or SIGTERM: the running conversions get SIGINT (a terminal's Ctrl-C reaches them anyway; a signal sent
+// to the batch alone does not), end without leaving a package behind, and are recorded as interrupted; the
+// items not started stay pending, so a rerun finishes the batch.
+void stop_running(const std::filesystem::path& outdir, const std::filesystem::path& manifest,
+                  std::vector<BatchItem>& items, std::map<pid_t, std::size_t>& running) {
+  for (const auto& [pid, index] : running) ::kill(pid, SIGINT);
+  while (!running.empty()) {
+    const Finished end = wait_for_any_program();
+    const auto it = running.find(end.pid);
+    if (it == running.end()) continue;
+    BatchItem& item = items[it->second];
+    running.erase(it);
+    item.status = ItemStatus::failed;
+    item.error = item.input.string() + ": interrupted";
+    item.peak_rss_bytes = end.peak_rss_bytes;
+    write_result(outdir, item);
+  }
+  write_manifest(manifest, items);
+}
+
+}  // namespace
 
 std::vector<BatchItem> run_local_batch(const std::filesystem::path& outdir, std::vector<BatchItem> items,
                                        const LocalBatchOptions& options) {
@@ -29,6 +56,7 @@ std::vector<BatchItem> run_local_batch(const std::filesystem::path& outdir, std:
   }
   write_manifest(manifest, items);
   for (BatchItem& item : items) {
+    throw_if_interrupted();
     if (!options.force) {
       const auto start = std::chrono::steady_clock::now();
       std::optional<std::string> stale;
@@ -66,7 +94,12 @@ std::vector<BatchItem> run_local_batch(const std::filesystem::path& outdir, std:
       item.job = "local";
     }
     write_manifest(manifest, items);
-    const Finished end = wait_for_any_program();
+    if (interrupt_requested()) {
+      stop_running(outdir, manifest, items, running);
+      throw Interrupted();
+    }
+    const Finished end = wait_for_any_program(/*return_when_interrupted=*/true);
+    if (end.pid < 0) continue;  // interrupted: stopped at the top of the loop
     const auto it = running.find(end.pid);
     if (it == running.end()) continue;  // not one of ours
     BatchItem& item = items[it->second];

@@ -21,7 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "conversion.h"
+#include "tools/convert/provenance.h"
 
 namespace vxp {
 

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "tools/common/interrupt.h"
 #include "vxp/formats/error.h"
 
 namespace vxp {
@@ -118,13 +119,13 @@ pid_t start_program(const std::vector<std::string>& argv) {
   return pid;
 }
 
-Finished wait_for_any_program() {
+Finished wait_for_any_program(bool return_when_interrupted) {
   Finished finished;
   int status = 0;
   rusage usage{};
   pid_t pid;
-  while ((pid = ::wait4(-1, &status, 0, &usage)) < 0 && errno == EINTR) {
-  }
+  while ((pid = ::wait4(-1, &status, 0, &usage)) < 0 && errno == EINTR)
+    if (return_when_interrupted && interrupt_requested()) return finished;
   if (pid < 0) throw_environment("wait4", std::strerror(errno));
   finished.pid = pid;
   finished.exit_code = exit_code_of(status);

@@ -30,8 +30,9 @@ struct Finished {
   int exit_code = 0;                 // as in ProgramResult
   std::uint64_t peak_rss_bytes = 0;  // of the child (wait4's ru_maxrss)
 };
-// Waits for any child started by start_program.
-Finished wait_for_any_program();
+// Waits for any child started by start_program. With `return_when_interrupted`, a signal that raised the interrupt
+// flag (tools/common/interrupt.h) ends the wait early with pid -1.
+Finished wait_for_any_program(bool return_when_interrupted = false);
 
 // "exited with code 2", "killed by signal 9 (Killed)".
 std::string describe_exit(int exit_code);

@@ -10,9 +10,10 @@
 #include "batch_cli.h"
 #include "command.h"
 #include "tools/batch/batch_task.h"
-#include "tools/batch/conversion.h"
 #include "tools/batch/local_batch.h"
 #include "tools/batch/manifest.h"
+#include "tools/common/interrupt.h"
+#include "tools/convert/convert.h"
 #include "vxp/formats/error.h"
 
 namespace vxp::cli {
@@ -30,6 +31,17 @@ struct Options {
   std::size_t item = 0;
 };
 
+// The stages' CPU seconds and the wall-clock phases: the streamed stages overlap in time.
+void print_stage_table(const nlohmann::json& result) {
+  std::fprintf(stderr, "  %-20s %9s\n", "stage", "CPU s");
+  for (const auto& s : result["stages"])
+    std::fprintf(stderr, "  %-20s %9.2f\n", s["stage"].get<std::string>().c_str(), s["cpu_seconds"].get<double>());
+  std::fprintf(stderr, "  %-20s %9s %16s\n", "phase", "wall s", "peak RSS after");
+  for (const auto& p : result["phases"])
+    std::fprintf(stderr, "  %-20s %9.2f %12.0f MiB\n", p["phase"].get<std::string>().c_str(),
+                 p["seconds"].get<double>(), p["peak_rss_bytes_after"].get<double>() / 1048576.0);
+}
+
 // `vxp convert MESH -o PKG`: one conversion, its report on stdout (--json) or stderr.
 void convert_one(const Options& o, const ConversionParameters& parameters, const GlobalOptions& global) {
   ConversionHooks hooks;
@@ -40,9 +52,7 @@ void convert_one(const Options& o, const ConversionParameters& parameters, const
   if (global.json) {
     std::cout << result.dump(2) << "\n";
   } else if (!global.quiet) {
-    for (const auto& s : result["stages"])
-      std::fprintf(stderr, "  %-20s %8.2f s   peak RSS %7.0f MiB\n", s["stage"].get<std::string>().c_str(),
-                   s["seconds"].get<double>(), s["peak_rss_bytes_after"].get<double>() / 1048576.0);
+    print_stage_table(result);
     std::fprintf(stderr,
                  "converted %s: %llu voxels at level %u, %.2f MiB (%.2f bytes per finest voxel) in %.2f s: %s\n",
                  o.inputs.front().c_str(), static_cast<unsigned long long>(result["voxels"].get<std::uint64_t>()),
@@ -87,6 +97,26 @@ bool names_a_folder(const std::string& output) {
   return !output.empty() && (output.back() == '/' || std::filesystem::is_directory(output, ec));
 }
 
+// The callback: one conversion, a batch, or one item of a batch; Ctrl-C is handled by the caller.
+void run_convert(const Options& o, const GlobalOptions& global) {
+  std::unique_ptr<tbb::global_control> threads;
+  if (o.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  if (!o.manifest.empty()) {
+    if (!o.inputs.empty() || !o.output.empty())
+      throw Error(ErrorKind::usage, "--manifest runs one item of a batch: give no inputs and no -o");
+    return convert_item(o, global);
+  }
+  if (o.inputs.empty()) throw Error(ErrorKind::usage, "convert: give at least one input (or --manifest)");
+  if (o.output.empty()) throw Error(ErrorKind::usage, "convert: -o is required");
+  const std::optional<ConversionParameters> parameters = conversion_parameters(o.conversion);
+  const bool batch = o.inputs.size() > 1 || names_a_folder(o.output) ||
+                     std::filesystem::path(o.inputs.front()).extension() == ".jsonl";
+  if (batch) return convert_batch(o, parameters, global);
+  if (!parameters) throw Error(ErrorKind::usage, "convert: --level is required");
+  convert_one(o, *parameters, global);
+}
+
 }  // namespace
 
 void add_convert_command(CLI::App& app, const GlobalOptions& global) {
@@ -115,24 +145,7 @@ void add_convert_command(CLI::App& app, const GlobalOptions& global) {
       ->needs(manifest)
       ->group("Batch task (what a batch's processes and Slurm tasks run)");
 
-  sub->callback([o, &global] {
-    std::unique_ptr<tbb::global_control> threads;
-    if (o->threads > 0)
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o->threads);
-    if (!o->manifest.empty()) {
-      if (!o->inputs.empty() || !o->output.empty())
-        throw Error(ErrorKind::usage, "--manifest runs one item of a batch: give no inputs and no -o");
-      return convert_item(*o, global);
-    }
-    if (o->inputs.empty()) throw Error(ErrorKind::usage, "convert: give at least one input (or --manifest)");
-    if (o->output.empty()) throw Error(ErrorKind::usage, "convert: -o is required");
-    const std::optional<ConversionParameters> parameters = conversion_parameters(o->conversion);
-    const bool batch = o->inputs.size() > 1 || names_a_folder(o->output) ||
-                       std::filesystem::path(o->inputs.front()).extension() == ".jsonl";
-    if (batch) return convert_batch(*o, parameters, global);
-    if (!parameters) throw Error(ErrorKind::usage, "convert: --level is required");
-    convert_one(*o, *parameters, global);
-  });
+  sub->callback([o, &global] { run_interruptible([&] { run_convert(*o, global); }); });
 }
 
 }  // namespace vxp::cli

@@ -7,6 +7,7 @@
 
 #include "command.h"
 #include "stage_options.h"
+#include "tools/common/interrupt.h"
 #include "tools/svo/package_stages.h"
 #include "vxp/formats/error.h"
 
@@ -41,9 +42,11 @@ void add_build_svo_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("input", o->input, "The voxelize output (.vdb)")->required();
   sub->add_option("-o,--output", o->package, "The package to create or update (.vxp)")->required();
   sub->callback([o, &global] {
-    const auto start = std::chrono::steady_clock::now();
-    const VoxelGridSet grids = read_voxel_vdb(o->input);
-    report(global, run_build_svo(octree_of(grids), package_metadata(grids), o->package), start, o->package);
+    run_interruptible([&] {
+      const auto start = std::chrono::steady_clock::now();
+      const VoxelGridSet grids = read_voxel_vdb(o->input);
+      report(global, run_build_svo(octree_of(grids), package_metadata(grids), o->package), start, o->package);
+    });
   });
 }
 
@@ -57,12 +60,14 @@ void add_extract_lod_points_command(CLI::App& app, const GlobalOptions& global) 
   sub->add_option("-o,--output", o->package, "The package to create or update (.vxp)")->required();
   sub->add_option("--codec", o->codec, "Codec of the point sections")->check(CLI::IsMember({"none", "zstd"}));
   sub->callback([o, &global] {
-    const auto start = std::chrono::steady_clock::now();
-    const VoxelGridSet grids = read_voxel_vdb(o->input);
-    report(
-        global,
-        run_extract_lod_points(octree_of(grids), package_metadata(grids), *pkg::codec_from_name(o->codec), o->package),
-        start, o->package);
+    run_interruptible([&] {
+      const auto start = std::chrono::steady_clock::now();
+      const VoxelGridSet grids = read_voxel_vdb(o->input);
+      report(global,
+             run_extract_lod_points(octree_of(grids), package_metadata(grids), *pkg::codec_from_name(o->codec),
+                                    o->package),
+             start, o->package);
+    });
   });
 }
 
@@ -76,8 +81,10 @@ void add_bake_lookup_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("package", o->package, "The package (.vxp) with lod_points; updated in place")->required();
   add_page_size_options(*sub, o->page_size, o->block_size);
   sub->callback([o, &global] {
-    const auto start = std::chrono::steady_clock::now();
-    report(global, run_bake_lookup(o->package, lookup_options(o->page_size, o->block_size)), start, o->package);
+    run_interruptible([&] {
+      const auto start = std::chrono::steady_clock::now();
+      report(global, run_bake_lookup(o->package, lookup_options(o->page_size, o->block_size)), start, o->package);
+    });
   });
 }
 
@@ -91,8 +98,10 @@ void add_simplify_proxy_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("package", o->package, "The package (.vxp) with lod_points; updated in place")->required();
   add_proxy_options(*sub, o->proxy);
   sub->callback([o, &global] {
-    const auto start = std::chrono::steady_clock::now();
-    report(global, run_simplify_proxy(o->package, o->proxy), start, o->package);
+    run_interruptible([&] {
+      const auto start = std::chrono::steady_clock::now();
+      report(global, run_simplify_proxy(o->package, o->proxy), start, o->package);
+    });
   });
 }
 

@@ -1,4 +1,4 @@
-#include "conversion.h"
+#include "tools/convert/provenance.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -6,16 +6,10 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <vector>
 
-#include "tools/common/progress.h"
-#include "tools/inspect/inspect.h"
-#include "tools/mesh_import/mesh_import.h"
-#include "tools/svo/package_stages.h"
-#include "tools/voxelize/voxelize.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
@@ -117,75 +111,17 @@ nlohmann::json file_fingerprint(const std::filesystem::path& file) {
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 nlohmann::json texture_fingerprint(const ConversionParameters& parameters) {
   return parameters.texture.empty() ? nlohmann::json() : file_fingerprint(parameters.texture);
 }
 
 }  // namespace
 
-nlohmann::json convert_mesh(const std::filesystem::path& input, const std::filesystem::path& output,
-                            const ConversionParameters& parameters, const ConversionHooks& hooks) {
-  const auto start = std::chrono::steady_clock::now();
-  ConvertOptions options;
-  options.lookup = parameters.lookup;
-  options.points_codec = parameters.points_codec;
-  options.proxy = parameters.proxy;
-  // Fingerprint before reading, so that an input rewritten during the conversion reads as changed later.
-  const nlohmann::json record = {{"version", VXP_VERSION_STRING},
-                                 {"parameters", to_json(parameters)},
-                                 {"source", file_fingerprint(input)},
-                                 {"texture", texture_fingerprint(parameters)}};
-
-  nlohmann::json stages = nlohmann::json::array();
-  ImportOptions import_options;
-  import_options.texture = parameters.texture;
-  const TriangleSoup soup = import_mesh(input, import_options);
-  if (hooks.warning)
-    for (const auto& warning : soup.warnings) hooks.warning(warning);
-  stages.push_back(
-      {{"stage", "import"}, {"seconds", seconds_since(start)}, {"peak_rss_bytes_after", peak_rss_bytes()}});
-
-  auto t = std::chrono::steady_clock::now();
-  VoxelGridSet grids;
-  {
-    Progress progress("voxelize", soup.triangle_count(), hooks.show_progress);
-    VoxelizeOptions voxelize_options;
-    voxelize_options.level = parameters.level;
-    voxelize_options.progress = &progress;
-    grids = voxelize(soup, voxelize_options, input.string());
-    grids.parameters["texture"] = parameters.texture;
-  }
-  stages.push_back({{"stage", "voxelize"}, {"seconds", seconds_since(t)}, {"peak_rss_bytes_after", peak_rss_bytes()}});
-
-  t = std::chrono::steady_clock::now();
-  const SparseVoxelOctree svo = octree_of(grids);
-  Metadata metadata = package_metadata(grids);
-  metadata.stages["convert"] = record;
-  grids = VoxelGridSet{};  // the grids are no longer needed: free them before the package is written
-  stages.push_back({{"stage", "octree"}, {"seconds", seconds_since(t)}, {"peak_rss_bytes_after", peak_rss_bytes()}});
-  for (auto& stage : write_converted_package(svo, metadata, options, output)) stages.push_back(stage);
-
-  const PackageReader reader(output);
-  nlohmann::json summary = inspect_package(reader);
-  const std::uint64_t voxels = svo.voxel_count(svo.finest_level);
-  return {
-      {"input", input.string()},
-      {"output", output.string()},
-      {"level", parameters.level},
-      {"triangles", soup.triangle_count()},
-      {"voxels", voxels},
-      {"package_bytes", reader.file_size()},
-      {"bytes_per_finest_voxel", voxels ? double(reader.file_size()) / double(voxels) : 0.0},
-      {"seconds", seconds_since(start)},
-      {"peak_rss_bytes", peak_rss_bytes()},
-      {"stages", stages},
-      {"levels", summary["levels"]},
-      {"warnings", soup.warnings},
-  };
+nlohmann::json provenance_record(const std::filesystem::path& input, const ConversionParameters& parameters) {
+  return {{"version", VXP_VERSION_STRING},
+          {"parameters", to_json(parameters)},
+          {"source", file_fingerprint(input)},
+          {"texture", texture_fingerprint(parameters)}};
 }
 
 std::optional<std::string> stale_reason(const std::filesystem::path& input, const std::filesystem::path& output,

@@ -1,19 +1,17 @@
-// One conversion, mesh to package, as a library call: what `vxp convert MESH -o PKG` does, and what every
-// item of a batch (local or on Slurm) runs. Also the record that makes a package's provenance checkable:
-// the parameters and a fingerprint of the source are written into the package's metadata (stage
-// "convert"), so a batch can tell an up-to-date package from one that must be made again.
+// A conversion's provenance: everything that decides its bytes (the parameters) and a fingerprint of its source,
+// written into the package's metadata (stage "convert") so that a batch can tell an up-to-date package from one
+// that must be made again without converting anything.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "tools/lookup/lookup_builder.h"
 #include "tools/proxy/enclosing_proxy.h"
-#include "tools/svo/package_sections.h"
 #include "vxp/formats/codec.h"
 
 namespace vxp {
@@ -40,21 +38,10 @@ ConversionParameters conversion_parameters_from_json(const nlohmann::json& json,
 // (several GB/s: small beside a conversion). Throws vxp::Error (environment) if it cannot be read.
 nlohmann::json file_fingerprint(const std::filesystem::path& file);
 
-struct ConversionHooks {
-  bool show_progress = false;                            // a progress bar for the voxelize stage
-  std::function<void(const std::string&)> warning = {};  // import warnings; null: dropped
-};
-
-// Imports `input`, voxelizes at parameters.level, builds every section and writes `output` in one atomic
-// package write (a killed conversion leaves no file under `output`). Deterministic: the same input and
-// parameters give the same bytes whatever the thread count. Records metadata stage "convert":
-// {"version", "parameters": to_json(parameters), "source": file_fingerprint(input), "texture": ... or null}.
-// Returns the report of `vxp convert --json`: input, output, level, triangles, voxels, package_bytes,
-// bytes_per_finest_voxel, seconds, peak_rss_bytes, stages (time and peak memory each), levels, warnings.
-// Throws vxp::Error: bad_input for a mesh that cannot be read or holds nothing to voxelize, usage for
-// impossible parameters, environment for an output that cannot be written.
-nlohmann::json convert_mesh(const std::filesystem::path& input, const std::filesystem::path& output,
-                            const ConversionParameters& parameters, const ConversionHooks& hooks = {});
+// The metadata record of stage "convert": {"version", "parameters": to_json(parameters), "source":
+// file_fingerprint(input), "texture": file_fingerprint(texture) or null}. Taken before the input is read, so
+// that an input rewritten during the conversion reads as changed later.
+nlohmann::json provenance_record(const std::filesystem::path& input, const ConversionParameters& parameters);
 
 // Why the package at `output` is not an up-to-date conversion of `input` with `parameters`, or nullopt
 // if it is: it exists, its header, table of contents and metadata read back, and its "convert" record

@@ -12,12 +12,14 @@
 #include <sstream>
 
 #include "tools/common/atomic_output.h"
+#include "vxp/formats/coarse_occupancy.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
 #include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/proxy_mesh.h"
+#include "vxp/formats/surface_offsets.h"
 
 namespace vxp {
 
@@ -220,39 +222,17 @@ std::uint64_t verify_svo_nodes(const PackageReader& reader) {
 std::uint64_t verify_coarse_occupancy(const PackageReader& reader, std::uint32_t level, const LookupPages& lookup) {
   const SectionInfo* section = reader.find(pkg::SectionKind::coarse_occupancy, level);
   if (!section) return 0;
-  const std::string where = reader.where(*section);
-  const auto raw = reader.read(*section);
-  std::uint32_t head[2] = {};
-  std::uint64_t count = 0;
-  if (raw.size() >= 16) {
-    std::memcpy(head, raw.data(), 8);
-    std::memcpy(&count, raw.data() + 8, 8);
-  }
   const auto& size = lookup.header().page_size;
-  const std::uint32_t block = head[0];
-  if (raw.size() < 16 || block == 0 || (block & (block - 1)) != 0 || count != lookup.entries().size())
-    throw Error(ErrorKind::bad_input, where + ": header does not match the page directory");
-  std::uint32_t n[3];
-  for (int a = 0; a < 3; ++a) n[a] = std::max(1u, size[a] / block);
-  const std::uint64_t words = (std::uint64_t(n[0]) * n[1] * n[2] + 63) / 64;
-  if (head[1] != words || raw.size() != 16 + count * words * 8)
-    throw Error(ErrorKind::bad_input, where + ": size does not match " + std::to_string(count) + " pages of " +
-                                          std::to_string(words) + " words");
-  for (std::size_t p = 0; p < count; ++p) {
-    const auto cells = lookup.read_page(lookup.entries()[p]);
-    std::vector<std::uint64_t> expected(words, 0);
-    for (std::uint32_t z = 0; z < size[2]; ++z)
-      for (std::uint32_t y = 0; y < size[1]; ++y)
-        for (std::uint32_t x = 0; x < size[0]; ++x)
-          if (cells[(std::size_t(z) * size[1] + y) * size[0] + x] != kEmptyCell) {
-            const std::uint64_t b = (std::uint64_t(z / block) * n[1] + y / block) * n[0] + x / block;
-            expected[b / 64] |= 1ull << (b % 64);
-          }
-    if (std::memcmp(expected.data(), raw.data() + 16 + p * words * 8, words * 8) != 0)
+  const std::array<std::uint32_t, 3> page_size = {size[0], size[1], size[2]};
+  const CoarseOccupancy occupancy =
+      decode_coarse_occupancy(reader.read(*section), page_size, lookup.entries().size(), reader.where(*section));
+  for (std::size_t p = 0; p < occupancy.page_count; ++p) {
+    const auto expected = coarse_occupancy_of_cells(occupancy.layout, page_size, lookup.read_page(lookup.entries()[p]));
+    if (!std::equal(expected.begin(), expected.end(), occupancy.page(p).begin()))
       throw Error(ErrorKind::bad_input,
-                  where + ": block bits of page " + std::to_string(p) + " do not match its cells");
+                  reader.where(*section) + ": block bits of page " + std::to_string(p) + " do not match its cells");
   }
-  return count;
+  return occupancy.page_count;
 }
 
 }  // namespace
@@ -344,6 +324,8 @@ std::uint64_t verify_package(const PackageReader& reader) {
                                             std::to_string(points.size()) + " points");
     checks += verify_coarse_occupancy(reader, level, lookup);
   }
+  for (std::uint32_t level : reader.levels(pkg::SectionKind::surface_offsets))
+    checks += verify_surface_offsets(reader, level);
   checks += verify_svo_nodes(reader);
   return checks;
 }

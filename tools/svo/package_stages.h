@@ -1,13 +1,18 @@
 // The package stages as library calls: each reads its input (the voxelize .vdb, or the package itself),
-// computes, and rewrites the package keeping every section it does not own (SPEC.md, "Writing").
+// computes, and rewrites the package keeping every section it does not own (SPEC.md, "Writing";
+// tools/common/package_update.h).
 //
 //   build-svo           VDB -> svo_nodes[0..L-1]
-//   extract-lod-points  VDB -> lod_points[0..L]
+//   extract-lod-points  VDB -> lod_points[0..L] and surface_offsets[0..L]
 //   bake-lookup         lod_points -> page_directory, lookup_pages, coarse_occupancy of every level
+//                       (tools/lookup/bake_lookup.h)
 //   simplify-proxy      lod_points of the proxy level -> proxy_mesh
 //
 // Each also writes the metadata section (grid, bounds, source) and records its version and parameters
-// under metadata "stages". Running a stage on a package made from another grid is bad input.
+// under metadata "stages", and reports the sections it wrote from the table of contents the writer returns.
+// Running a stage on a package made from another grid is bad input. `vxp convert` does not go through these
+// (tools/convert/convert.h streams every stage into one write); write_converted_package is the same write from
+// an octree built in memory, and gives convert's bytes for the same voxels.
 #pragma once
 
 #include <filesystem>
@@ -17,6 +22,8 @@
 
 #include "package_sections.h"
 #include "sparse_voxel_octree.h"
+#include "tools/common/package_update.h"
+#include "tools/lookup/bake_lookup.h"
 #include "tools/proxy/enclosing_proxy.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/metadata.h"
@@ -36,7 +43,13 @@ nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, co
 // `normal_bits`: per octahedral component at rest (lod_points_codec.h).
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
                                       const std::filesystem::path& package, unsigned normal_bits = kDefaultNormalBits);
-nlohmann::json run_bake_lookup(const std::filesystem::path& package, const LookupOptions& options);
+
+// The stages' metadata records.
+nlohmann::json build_svo_record();
+nlohmann::json lod_points_record(pkg::Codec codec, unsigned normal_bits);
+nlohmann::json proxy_record(const ProxyOptions& options, const ProxyReport& report);
+// Appends the proxy_mesh section.
+void write_proxy(PackageWriter& writer, const ProxyMesh& proxy);
 
 // simplify-proxy: lod_points of the proxy level -> proxy_mesh (tools/proxy/enclosing_proxy.h).
 nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options);
@@ -47,9 +60,9 @@ struct ConvertOptions {
   LookupOptions lookup;
   ProxyOptions proxy;
 };
-// convert's package in one write: metadata, svo_nodes, lod_points, the lookup tables of every level and
-// the proxy.
-// Returns per stage {"stage", "seconds"}, in order.
+// convert's package in one write from an octree built in memory: metadata, svo_nodes, lod_points and
+// surface_offsets, the lookup tables of every level and the proxy. Returns per stage {"stage", "seconds"}, in
+// order.
 nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata metadata, const ConvertOptions& options,
                                        const std::filesystem::path& package);
 

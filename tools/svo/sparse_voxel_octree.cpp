@@ -26,6 +26,43 @@ glm::vec3 SvoCell::normal() const {
   return length > 0 ? normal_sum / length : glm::vec3(0, 0, 1);
 }
 
+SvoCell finest_cell(const FinestVoxel& v) {
+  SvoCell cell;
+  cell.normal_sum = v.normal;
+  cell.albedo_sum = v.albedo;
+  cell.uv = v.uv;
+  cell.weight = 1;
+  cell.material = v.material;
+  cell.foot_sum = v.centroid;
+  return cell;
+}
+
+void ParentAccumulator::add(unsigned child, const SvoCell& c) {
+  mask_ |= std::uint8_t(1u << child);
+  sum_.normal_sum += c.normal_sum;
+  sum_.albedo_sum += c.albedo_sum;
+  sum_.weight += c.weight;
+  // The child's centre is half a child cell from the parent's on each axis; a parent cell is two children.
+  const glm::vec3 centre(float(child & 1) - 0.5f, float(child >> 1 & 1) - 0.5f, float(child >> 2) - 0.5f);
+  sum_.foot_sum += 0.5f * (float(c.weight) * centre + c.foot_sum);
+  if (c.weight > heaviest_weight_) {
+    heaviest_weight_ = c.weight;
+    heaviest_normal_sum_ = c.normal_sum;
+    sum_.uv = c.uv;
+    sum_.material = c.material;
+  }
+}
+
+SvoCell ParentAccumulator::finish() const {
+  SvoCell cell = sum_;
+  if (glm::length(cell.normal_sum) < 0.25f * float(cell.weight)) {
+    SvoCell heaviest;
+    heaviest.normal_sum = heaviest_normal_sum_;
+    cell.normal_sum = heaviest.normal() * float(cell.weight);
+  }
+  return cell;
+}
+
 SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t finest_level) {
   if (finest_level > pkg::kMaxLevel)
     throw Error(ErrorKind::usage,
@@ -51,9 +88,8 @@ SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t f
   tbb::parallel_for(std::size_t(0), order.size(), [&](std::size_t i) {
     if (i > 0 && order[i].first == order[i - 1].first)
       throw Error(ErrorKind::bad_input, cell_name(voxels[order[i].second].cell) + " is given twice");
-    const FinestVoxel& v = voxels[order[i].second];
     finest.codes[i] = order[i].first;
-    finest.cells[i] = SvoCell{v.normal, v.albedo, v.uv, 1, v.material};
+    finest.cells[i] = finest_cell(voxels[order[i].second]);
   });
 
   // Coarser levels: children of one parent are consecutive in Morton order (the code's top bits).
@@ -62,24 +98,12 @@ SparseVoxelOctree build_svo(std::span<const FinestVoxel> voxels, std::uint32_t f
     SvoLevel& parent = svo.levels[level];
     for (std::size_t i = 0; i < child.codes.size();) {
       const std::uint64_t code = child.codes[i] >> 3;
-      SvoCell cell;
-      std::uint8_t mask = 0;
-      const SvoCell* heaviest = nullptr;
-      for (; i < child.codes.size() && (child.codes[i] >> 3) == code; ++i) {
-        const SvoCell& c = child.cells[i];
-        mask |= std::uint8_t(1u << (child.codes[i] & 7));
-        cell.normal_sum += c.normal_sum;
-        cell.albedo_sum += c.albedo_sum;
-        cell.weight += c.weight;
-        if (!heaviest || c.weight > heaviest->weight) heaviest = &c;
-      }
-      cell.uv = heaviest->uv;
-      cell.material = heaviest->material;
-      if (glm::length(cell.normal_sum) < 0.25f * float(cell.weight))
-        cell.normal_sum = heaviest->normal() * float(cell.weight);
+      ParentAccumulator parent_cell;
+      for (; i < child.codes.size() && (child.codes[i] >> 3) == code; ++i)
+        parent_cell.add(static_cast<unsigned>(child.codes[i] & 7), child.cells[i]);
       parent.codes.push_back(code);
-      parent.cells.push_back(cell);
-      parent.child_masks.push_back(mask);
+      parent.cells.push_back(parent_cell.finish());
+      parent.child_masks.push_back(parent_cell.mask());
     }
   }
   return svo;

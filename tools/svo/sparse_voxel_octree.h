@@ -10,8 +10,13 @@
 // - albedo: the mean, in linear RGB, of the finest voxels it stands for.
 // - uv and material: those of the representative child, the heaviest one (most finest voxels; ties go to
 //   the first in Morton order). uv is never averaged: that would mix texture charts across seams.
+// - where the surface lies (sub-voxel accuracy, SPEC.md "surface_offsets"): the mean of the finest voxels'
+//   centroids (voxelize.h), as a point in the cell; the package stores its distance from the cell's centre
+//   along the cell's normal.
 //
-// Deterministic: the result depends only on the set of voxels, not on their order or the thread count.
+// Every path that builds levels (build_svo here, the streamed subtrees of octree_stream.h) adds children with
+// ParentAccumulator, so they give the same bits. Deterministic: the result depends only on the set of
+// voxels, not on their order or the thread count.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +34,7 @@ struct FinestVoxel {
   glm::vec2 uv{0};
   glm::vec3 albedo{1};  // linear RGB
   std::uint16_t material = 0;
+  glm::vec3 centroid{0};  // where the surface lies in the voxel, relative to its centre, in voxels
 };
 
 struct SvoCell {
@@ -37,9 +43,32 @@ struct SvoCell {
   glm::vec2 uv{0};
   std::uint32_t weight = 0;  // finest voxels it stands for
   std::uint16_t material = 0;
+  // Sum of the finest voxels' centroids, each relative to this cell's centre, in this cell's units.
+  glm::vec3 foot_sum{0};
 
   glm::vec3 normal() const;  // unit
   glm::vec3 albedo() const { return weight ? albedo_sum / float(weight) : albedo_sum; }
+  // Where the surface lies in the cell: the mean centroid, relative to its centre, in cell units.
+  glm::vec3 foot() const { return weight ? foot_sum / float(weight) : foot_sum; }
+};
+
+// A finest voxel as a cell of the octree (weight 1).
+SvoCell finest_cell(const FinestVoxel& voxel);
+
+// The children of one parent, added in Morton order (child c = x + 2y + 4z), then finish(): the pre-filter
+// rules above.
+class ParentAccumulator {
+ public:
+  void add(unsigned child, const SvoCell& cell);
+  SvoCell finish() const;
+  std::uint8_t mask() const { return mask_; }
+  bool empty() const { return mask_ == 0; }
+
+ private:
+  SvoCell sum_;
+  std::uint8_t mask_ = 0;
+  std::uint32_t heaviest_weight_ = 0;
+  glm::vec3 heaviest_normal_sum_{0};  // its normal is needed only where the children's normals cancel
 };
 
 struct SvoLevel {

@@ -68,14 +68,17 @@ add_test(NAME Install.AnEngineFindsAndLinksTheInstalledRuntime
 set_tests_properties(Install.AnEngineFindsAndLinksTheInstalledRuntime PROPERTIES LABELS install TIMEOUT 300)
 add_subdirectory(voxelize)
 # The parallel stages' tests in one executable for the ThreadSanitizer run (scripts/test --tsan): voxelize
-# (tbb::parallel_for, parallel_sort, thread-local scratch), the octree and the package stages, the enclosing proxy.
-# Built alone there, without the vxp binary or the GL runtime, to keep that build short.
+# (tbb::parallel_for, parallel_sort, thread-local scratch), the octree and the package stages, the streamed
+# conversion (tbb::parallel_pipeline, pages compressed in parallel, zstd's worker threads, the thread-count
+# determinism test), the enclosing proxy. Built alone there, without the vxp binary or the GL runtime, to keep that
+# build short.
 if(VXP_TSAN)
   vxp_add_test(parallel_stages_tests LABEL tsan
     SOURCES voxelize/analytic_meshes.cpp voxelize/coverage_test.cpp voxelize/exactness_test.cpp
             voxelize/invariance_test.cpp voxelize/normal_test.cpp voxelize/solid_test.cpp
-            svo/sparse_voxel_octree_test.cpp svo/package_stages_test.cpp proxy/enclosing_proxy_test.cpp
-    LIBS vxp_voxelize vxp_package_stages vxp_proxy vxp_inspect vxp_mesh_import TBB::tbb OpenVDB::openvdb)
+            svo/sparse_voxel_octree_test.cpp svo/package_stages_test.cpp svo/octree_stream_test.cpp
+            svo/surface_offsets_test.cpp formats/lod_points_stream_test.cpp proxy/enclosing_proxy_test.cpp
+    LIBS vxp_voxelize vxp_convert vxp_package_stages vxp_proxy vxp_inspect vxp_mesh_import TBB::tbb OpenVDB::openvdb)
 endif()
 if(VXP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -193,6 +193,22 @@ TEST(BatchConvert, TwoJobsGiveTheSameBytesAsOne) {
   }
 }
 
+// Determinism across thread counts, through the command line (a finer sphere, so that a level spans many tiles).
+TEST(BatchConvert, OneTwoAndFourThreadsWriteTheSamePackageBytes) {
+  const fs::path dir = vxp::test::scratch_dir();
+  write_sphere_obj(dir / "sphere.obj", 1.0, 64, 96);
+  std::vector<std::vector<std::byte>> packages;
+  for (const char* threads : {"1", "2", "4"}) {
+    const fs::path out = dir / (std::string("t") + threads + ".vxp");
+    const CommandResult run = vxp_run("convert " + (dir / "sphere.obj").string() + " -o " + out.string() +
+                                      " --level 8 -q --threads " + threads);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    packages.push_back(vxp::test::read_file(out));
+  }
+  EXPECT_TRUE(packages[1] == packages[0]) << "--threads 2 differs from --threads 1";
+  EXPECT_TRUE(packages[2] == packages[0]) << "--threads 4 differs from --threads 1";
+}
+
 TEST(BatchConvert, TwoInputsWithTheSameStemAreAUsageError) {
   const fs::path dir = vxp::test::scratch_dir();
   fs::create_directories(dir / "a");

@@ -118,21 +118,35 @@ std::uint32_t VoxelObject::stored_level(std::uint32_t level, bool exact) const {
   return it == levels_.begin() ? levels_.front() : *(it - 1);
 }
 
+std::uint64_t VoxelObject::point_count(std::uint32_t level) const {
+  const SectionInfo* section = reader_.find(pkg::SectionKind::lod_points, level);
+  return section ? section->item_count : 0;
+}
+
+std::uint32_t VoxelObject::proxy_triangle_count() const {
+  const SectionInfo* section = reader_.find(pkg::SectionKind::proxy_mesh);
+  return section ? static_cast<std::uint32_t>(section->item_count) : 0;
+}
+
 const GpuProxy& VoxelObject::proxy() {
   if (!proxy_) proxy_ = std::make_unique<GpuProxy>(reader_);
   return *proxy_;
 }
 
-const GpuPointCloud& VoxelObject::points(std::uint32_t level) {
+const GpuPointCloud& VoxelObject::points(std::uint32_t level, bool with_cells) {
   auto& slot = points_[level];
-  if (!slot) slot = std::make_unique<GpuPointCloud>(reader_, level);
+  if (!slot || (with_cells && !slot->has_cells())) slot = std::make_unique<GpuPointCloud>(reader_, level, with_cells);
   return *slot;
 }
 
 const GpuLookupTable& VoxelObject::lookup(std::uint32_t level, LookupBackend backend) {
-  auto& slot = lookups_[{level, backend}];
+  auto& slot = lookups_[{level, resolved_backend(backend)}];
   if (!slot) slot = std::make_unique<GpuLookupTable>(reader_, level, backend);
   return *slot;
+}
+
+bool VoxelObject::has_lookup(std::uint32_t level, LookupBackend backend) const {
+  return lookups_.count({level, resolved_backend(backend)}) != 0;
 }
 
 const GpuSvo& VoxelObject::svo(std::uint32_t level) {
@@ -148,7 +162,7 @@ void VoxelObject::install_points(std::uint32_t level, std::unique_ptr<GpuPointCl
 }
 
 void VoxelObject::install_lookup(std::uint32_t level, LookupBackend backend, std::unique_ptr<GpuLookupTable> table) {
-  lookups_[{level, backend}] = std::move(table);
+  lookups_[{level, resolved_backend(backend)}] = std::move(table);
 }
 
 void VoxelObject::evict_level(std::uint32_t level) {

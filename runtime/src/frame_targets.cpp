@@ -165,11 +165,15 @@ FrameImages FrameTargets::read() const {
   images.height = height;
   const std::size_t n = images.pixels();
   std::vector<std::uint8_t> rgba(n * 4);
-  std::vector<float> positions(n * 4), normals(n * 4), albedos(n * 4);
+  std::vector<float> positions(n * 4), normals(n * 4), gbuffer_normals(n * 4), albedos(n * 4);
   std::vector<std::uint32_t> objects(n);
   glGetTextureImage(colour, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()), rgba.data());
   glGetTextureImage(position, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(positions.size() * 4), positions.data());
+  // The smoothing pass writes only the tiles the G-buffer got anything in, so elsewhere the smoothed normals are
+  // an earlier frame's: which pixels hold what is read from the G-buffer's own normals, cleared every frame.
   glGetTextureImage(smoothed, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(normals.size() * 4), normals.data());
+  glGetTextureImage(normal, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(gbuffer_normals.size() * 4),
+                    gbuffer_normals.data());
   glGetTextureImage(albedo, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(albedos.size() * 4), albedos.data());
   glGetTextureImage(object, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, static_cast<GLsizei>(objects.size() * 4),
                     objects.data());
@@ -185,10 +189,10 @@ FrameImages FrameTargets::read() const {
     for (int x = 0; x < width; ++x) {
       const std::size_t src = row_gl + x, dst = std::size_t(y) * width + x;
       std::copy_n(&rgba[src * 4], 4, &images.colour[dst * 4]);
-      const float kind = normals[src * 4 + 3];
+      const float kind = gbuffer_normals[src * 4 + 3];
       images.coverage[dst] = kind > 0.75f ? 2 : kind > 0.25f ? 1 : 0;
       images.depth[dst] = images.coverage[dst] ? positions[src * 4 + 3] : 0.0f;
-      std::copy_n(&normals[src * 4], 3, &images.normal[dst * 3]);
+      std::copy_n(images.coverage[dst] ? &normals[src * 4] : &gbuffer_normals[src * 4], 3, &images.normal[dst * 3]);
       std::copy_n(&albedos[src * 4], 3, &images.albedo[dst * 3]);
       images.object_id[dst] = objects[src];
     }

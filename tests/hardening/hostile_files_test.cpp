@@ -847,8 +847,12 @@ TEST(HostileFiles, TheWriterFillsThePaddingWithZerosAndAnUndamagedPackageVerifie
   const auto bytes = read_file(path);
   const auto gaps = padding_of(path);
   ASSERT_FALSE(gaps.empty());
+  const std::vector<SectionInfo> sections = PackageReader(path).sections();
   for (const auto& [begin, end] : gaps) {
-    EXPECT_LT(end - begin, pkg::kSectionAlignment) << "a gap wider than alignment at " << begin;
+    // An empty section is followed by an alignment's worth of zeros (package_writer.cpp: keeps offsets apart).
+    const bool after_empty = std::any_of(sections.begin(), sections.end(),
+                                         [&](const SectionInfo& s) { return s.stored_size == 0 && s.offset == begin; });
+    EXPECT_LT(end - begin, (after_empty ? 2 : 1) * pkg::kSectionAlignment) << "a gap wider than alignment at " << begin;
     for (std::uint64_t i = begin; i < end; ++i) ASSERT_EQ(bytes[i], std::byte{0}) << "padding byte " << i;
   }
   EXPECT_NO_THROW(inspect_and_verify(path));

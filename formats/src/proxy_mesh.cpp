@@ -1,9 +1,11 @@
 #include "vxp/formats/proxy_mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "vxp/formats/error.h"
+#include "vxp/formats/package_reader.h"
 
 namespace vxp {
 
@@ -50,6 +52,24 @@ ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& w
       if (v >= counts[0])
         throw Error(ErrorKind::bad_input, where + ": triangle " + std::to_string(i) + " names vertex " +
                                               std::to_string(v) + " of " + std::to_string(counts[0]));
+  return mesh;
+}
+
+const SectionInfo* proxy_section_for_level(const PackageReader& reader, std::uint32_t level) {
+  for (std::uint32_t l = std::min(level, pkg::kMaxLevel) + 1; l-- > 0;)
+    if (const SectionInfo* section = reader.find(pkg::SectionKind::proxy_mesh, l)) return section;
+  return reader.find(pkg::SectionKind::proxy_mesh, pkg::kNoLevel);
+}
+
+ProxyMesh read_proxy_for_level(const PackageReader& reader, std::uint32_t level) {
+  const SectionInfo* section = proxy_section_for_level(reader, level);
+  if (!section)
+    throw_bad_input(reader.path(), "proxy_mesh",
+                    "no proxy serves level " + std::to_string(level) + " (run `vxp simplify-proxy` on the package)");
+  ProxyMesh mesh = decode_proxy_mesh(reader.read(*section), reader.where(*section));
+  if (mesh.triangles.size() != section->item_count)
+    throw Error(ErrorKind::bad_input, reader.where(*section) + ": " + std::to_string(mesh.triangles.size()) +
+                                          " triangles, the TOC says " + std::to_string(section->item_count));
   return mesh;
 }
 

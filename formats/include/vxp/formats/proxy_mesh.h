@@ -1,5 +1,7 @@
-// The proxy_mesh section: the simplified triangle mesh that encloses every voxel (paper 4.2.1), in
-// normalized object space [-1, 1]^3 (metadata.h says how that maps to source coordinates).
+// The proxy_mesh sections: the simplified triangle meshes that enclose every voxel (paper 4.2.1), in
+// normalized object space [-1, 1]^3 (metadata.h says how that maps to source coordinates). A package holds one
+// per level (proxy_mesh[L] encloses every cell of level L) and may hold one of the whole object (proxy_mesh, no
+// level: all a 2.0 package has); SPEC.md, "proxy_mesh", says which serves a level.
 #pragma once
 
 #include <array>
@@ -9,6 +11,9 @@
 #include <vector>
 
 namespace vxp {
+
+class PackageReader;
+struct SectionInfo;
 
 struct ProxyMesh {
   std::vector<std::array<float, 3>> positions;
@@ -20,5 +25,13 @@ struct ProxyMesh {
 std::vector<std::byte> encode_proxy_mesh(const ProxyMesh& mesh);
 // Throws vxp::Error (bad_input) naming `where` for a size mismatch, a non-finite vertex or an index out of range.
 ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& where);
+
+// The proxy that serves level `level`: the package's proxy_mesh[level], else that of the nearest coarser level
+// that has one (it encloses this level's cells too, each lying in one of its cells), else the whole-object
+// proxy_mesh; nullptr if the package has none of these.
+const SectionInfo* proxy_section_for_level(const PackageReader& reader, std::uint32_t level);
+// Reads and decodes that section (checksum verified, triangle count checked against the TOC). Throws vxp::Error
+// (bad_input) naming the file when there is none, or the section does not decode.
+ProxyMesh read_proxy_for_level(const PackageReader& reader, std::uint32_t level);
 
 }  // namespace vxp

@@ -37,7 +37,11 @@ vxp_add_test(svo_tests LABEL tools
           voxelize/analytic_meshes.cpp
   LIBS vxp_package_stages vxp_inspect)
 vxp_add_test(proxy_tests LABEL tools
-  SOURCES proxy/enclosing_proxy_test.cpp voxelize/analytic_meshes.cpp LIBS vxp_proxy vxp_package_stages)
+  SOURCES proxy/enclosing_proxy_test.cpp proxy/enclosure_check_test.cpp proxy/proxy_gap_test.cpp
+          proxy/level_proxies_test.cpp proxy/proxy_sections_test.cpp proxy/proxy_test_support.cpp
+          voxelize/analytic_meshes.cpp
+  LIBS vxp_proxy vxp_package_stages vxp_mesh_import)
+target_compile_definitions(proxy_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
@@ -74,7 +78,9 @@ if(VXP_TSAN)
     SOURCES voxelize/analytic_meshes.cpp voxelize/coverage_test.cpp voxelize/exactness_test.cpp
             voxelize/invariance_test.cpp voxelize/normal_test.cpp voxelize/solid_test.cpp
             svo/sparse_voxel_octree_test.cpp svo/package_stages_test.cpp proxy/enclosing_proxy_test.cpp
+            proxy/enclosure_check_test.cpp proxy/level_proxies_test.cpp proxy/proxy_test_support.cpp
     LIBS vxp_voxelize vxp_package_stages vxp_proxy vxp_inspect vxp_mesh_import TBB::tbb OpenVDB::openvdb)
+  target_compile_definitions(parallel_stages_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 if(VXP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,122 +1,96 @@
-// The proxy encloses every voxel: each corner of each finest voxel has winding number >= 1/2 (inside or
-// on), computed independently of the stage's own enclosure check; the mesh is closed and oriented.
+// The meshed proxy of a coarse level (enclosing_proxy.h) and the decimation that keeps enclosure
+// (enclosing_decimation.h): closed, enclosing (the exact check and, independently, winding numbers at every voxel
+// corner), decimated to its target.
 #include <gtest/gtest.h>
-#include <tbb/parallel_for.h>
 
-#include <atomic>
-#include <set>
+#include <cmath>
 
 #include "../voxelize/analytic_meshes.h"
-#include "test_support.h"
+#include "proxy_test_support.h"
+#include "tools/proxy/enclosing_decimation.h"
 #include "tools/proxy/enclosing_proxy.h"
-#include "tools/svo/package_sections.h"
-#include "tools/svo/package_stages.h"
+#include "tools/proxy/enclosure_check.h"
 #include "vxp/formats/error.h"
 
 using namespace vxp;
 
 namespace {
 
-std::vector<PointRecord> finest_records(const VoxelGridSet& grids) {
-  const SparseVoxelOctree svo = octree_of(grids);
-  return lod_point_records(svo.levels[svo.finest_level]);
-}
-
-// Every corner of every voxel, in normalized coordinates, has winding number >= 1/2 (inside or on).
-void expect_encloses_every_corner(const ProxyMesh& proxy, std::span<const PointRecord> points, std::uint32_t level) {
-  std::set<std::array<std::uint32_t, 3>> corners;
-  for (const auto& p : points)
-    for (std::uint32_t k = 0; k < 8; ++k) corners.insert({p.x + (k & 1u), p.y + (k >> 1 & 1u), p.z + (k >> 2)});
-  const double h = 2.0 / (1u << level);
-  std::vector<std::array<std::uint32_t, 3>> list(corners.begin(), corners.end());
-  std::atomic<std::uint64_t> outside{0};
-  tbb::parallel_for(std::size_t(0), list.size(), [&](std::size_t i) {
-    const auto& c = list[i];
-    if (winding_number(proxy, {c[0] * h - 1, c[1] * h - 1, c[2] * h - 1}) < 0.5 - 1e-9) ++outside;
-  });
-  EXPECT_EQ(outside.load(), 0u) << "of " << list.size() << " corners";
-}
-
-ProxyMesh cube() {
-  ProxyMesh m;
-  for (int i = 0; i < 8; ++i) m.positions.push_back({i & 1 ? 1.f : -1.f, i & 2 ? 1.f : -1.f, i & 4 ? 1.f : -1.f});
-  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  return m;
+std::vector<std::uint64_t> finest_cells(const TriangleSoup& soup, std::uint32_t level) {
+  VoxelizeOptions options;
+  options.level = level;
+  return test::voxel_levels(voxelize(soup, options, "shape")).codes[level];
 }
 
 }  // namespace
 
-TEST(WindingNumber, IsOneInsideAndZeroOutsideEvenNextToAFace) {
-  const ProxyMesh m = cube();
-  EXPECT_NEAR(winding_number(m, {0, 0, 0}), 1.0, 1e-12);
-  EXPECT_NEAR(winding_number(m, {0.9, -0.9, 0.5}), 1.0, 1e-12);
-  EXPECT_NEAR(winding_number(m, {3, 0, 0}), 0.0, 1e-12);
-  EXPECT_NEAR(winding_number(m, {1 - 1e-9, 0.2, 0.3}), 1.0, 1e-6);
-  EXPECT_NEAR(winding_number(m, {1 + 1e-9, 0.2, 0.3}), 0.0, 1e-6);
-  EXPECT_GT(signed_volume(m), 0);
-  EXPECT_NEAR(signed_volume(m), 8.0, 1e-9);
-  EXPECT_TRUE(is_closed_and_consistently_oriented(m));
-  ProxyMesh open = m;
-  open.triangles.pop_back();
-  EXPECT_FALSE(is_closed_and_consistently_oriented(open));
-  ProxyMesh flipped = m;
-  std::swap(flipped.triangles[0][1], flipped.triangles[0][2]);
-  EXPECT_FALSE(is_closed_and_consistently_oriented(flipped));
-}
-
-TEST(EnclosingProxy, ASpheresProxyEnclosesEveryVoxelCornerAndIsClosed) {
-  VoxelizeOptions options;
-  options.level = 6;
-  const VoxelGridSet grids = voxelize(test::icosphere({0, 0, 0}, 1.0, 5), options, "sphere");
-  const auto points = finest_records(grids);
-  ProxyReport report;
-  const ProxyMesh proxy = build_enclosing_proxy(points, 6, {.proxy_level = 5, .target_triangles = 600}, &report);
+TEST(MeshedProxy, ASpheresProxyEnclosesEveryVoxelCornerAndMeetsItsTarget) {
+  const auto cells = finest_cells(test::icosphere({0, 0, 0}, 1.0, 5), 6);
+  MeshedProxyReport report;
+  const ProxyMesh proxy = build_meshed_proxy(cells, 6, {.target_triangles = 600}, &report);
   EXPECT_TRUE(is_closed_and_consistently_oriented(proxy));
   EXPECT_GT(signed_volume(proxy), 0);
-  EXPECT_LE(report.triangles, 800u) << "decimation should reach near the target";
-  EXPECT_TRUE(report.decimated);
-  expect_encloses_every_corner(proxy, points, 6);
-  // Tightness: a solid proxy at least the sphere's volume, and not much more (a cell or two around it).
-  const double sphere = 4.0 / 3.0 * M_PI * std::pow(1.0 / (grids.grid.voxel_size * 32), 3);
-  EXPECT_LT(report.volume / sphere, 2.0);
-  EXPECT_GT(report.volume / sphere, 1.0);
+  EXPECT_TRUE(report.decimation.target_met);
+  EXPECT_LE(proxy.triangles.size(), 600u);
+  EXPECT_GT(report.decimation.collapses, 0u);
+  EXPECT_TRUE(check_enclosure(proxy, LevelOccupancy(6, cells)).encloses());
+  EXPECT_EQ(test::corners_outside(proxy, cells, 6, cells.size()), 0u);
 }
 
-TEST(EnclosingProxy, ATorusProxyKeepsTheHoleAndEnclosesEveryVoxelCorner) {
-  VoxelizeOptions options;
-  options.level = 6;
-  const VoxelGridSet grids = voxelize(test::torus(1.0, 0.35, 96, 48), options, "torus");
-  const auto points = finest_records(grids);
-  const ProxyMesh proxy = build_enclosing_proxy(points, 6, {.proxy_level = 6, .target_triangles = 1500});
-  EXPECT_TRUE(is_closed_and_consistently_oriented(proxy));
-  expect_encloses_every_corner(proxy, points, 6);
-  // The hole of the torus stays open: its centre is outside the proxy.
-  const auto centre = grids.grid.object_to_voxel({0, 0, 0});
-  const double h = 2.0 / 64;
-  EXPECT_LT(winding_number(proxy, {centre[0] * h - 1, centre[1] * h - 1, centre[2] * h - 1}), 0.5);
-}
-
-// An axis-aligned box is where uniform meshing hurts most (large flat faces of tiny quads, every one a collapse the
-// Hausdorff bound re-checks): the adaptive mesh must start the decimation much smaller and end as tight, enclosing.
-TEST(EnclosingProxy, AnAxisAlignedBoxIsMeshedAdaptivelyAndEndsAsTightAsUniformly) {
-  VoxelizeOptions options;
-  options.level = 6;
-  const VoxelGridSet grids = voxelize(test::box({-0.8, -0.7, -0.6}, {0.8, 0.7, 0.6}), options, "box");
-  const auto points = finest_records(grids);
-  ProxyReport adaptive, uniform;
-  const ProxyMesh proxy = build_enclosing_proxy(points, 6, {.proxy_level = 6, .target_triangles = 500}, &adaptive);
-  // Undecimated, uniformly meshed: the most faithful mesh of the dilated cells (and its decimation is the slow case).
-  build_enclosing_proxy(points, 6, {.proxy_level = 6, .target_triangles = 0, .mesh_adaptivity = 0}, &uniform);
+// An axis-aligned box is where uniform meshing hurts most (large flat faces of tiny quads): the adaptive mesh must
+// start the decimation with far fewer triangles and end as tight.
+TEST(MeshedProxy, AnAxisAlignedBoxIsMeshedAdaptivelyAndEndsAsTightAsUniformly) {
+  const auto cells = finest_cells(test::box({-0.8, -0.7, -0.6}, {0.8, 0.7, 0.6}), 6);
+  MeshedProxyReport adaptive, uniform;
+  const ProxyMesh proxy = build_meshed_proxy(cells, 6, {.target_triangles = 500}, &adaptive);
+  const ProxyMesh full = build_meshed_proxy(cells, 6, {.target_triangles = 0, .mesh_adaptivity = 0}, &uniform);
   EXPECT_EQ(adaptive.mesh_adaptivity, ProxyOptions{}.mesh_adaptivity);
   EXPECT_EQ(uniform.mesh_adaptivity, 0.0);
-  EXPECT_LT(adaptive.triangles_before_decimation * 3, uniform.triangles_before_decimation);
-  EXPECT_TRUE(adaptive.decimated);
+  EXPECT_LT(adaptive.triangles_meshed * 3, uniform.triangles_meshed);
   EXPECT_EQ(adaptive.margin, uniform.margin);
-  EXPECT_LT(adaptive.volume, uniform.volume * 1.01);
-  EXPECT_GT(adaptive.volume, uniform.volume * 0.97);
-  EXPECT_TRUE(is_closed_and_consistently_oriented(proxy));
-  expect_encloses_every_corner(proxy, points, 6);
+  EXPECT_LT(signed_volume(proxy), signed_volume(full) * 1.03);
+  EXPECT_TRUE(check_enclosure(proxy, LevelOccupancy(6, cells)).encloses());
+  EXPECT_EQ(test::corners_outside(proxy, cells, 6, cells.size()), 0u);
 }
 
-TEST(EnclosingProxy, NoPointsIsBadInput) { EXPECT_THROW(build_enclosing_proxy({}, 5, {}), Error); }
+// Decimating a finely tessellated box around a block of cells all the way down: every collapse it takes keeps
+// the block inside, so where the target cannot be met without cutting in, it stops short and says so.
+TEST(EnclosingDecimation, ACollapseThatWouldCutIntoTheCellsIsRefused) {
+  const auto cells = test::block_cells(16, 48);
+  const LevelOccupancy occupancy(6, cells);
+  // A box just outside the block, each face cut into a grid of triangles, so that there is much to collapse.
+  ProxyMesh fine = test::box_in_cells(6, 15.6, 48.4);
+  for (int round = 0; round < 3; ++round) {
+    ProxyMesh next;
+    next.positions = fine.positions;
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+    auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
+      const auto key = std::minmax(a, b);
+      if (auto it = mid.find(key); it != mid.end()) return it->second;
+      const auto& p = next.positions[a];
+      const auto& q = next.positions[b];
+      next.positions.push_back({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
+      return mid[key] = std::uint32_t(next.positions.size() - 1);
+    };
+    for (const auto& t : fine.triangles) {
+      const std::uint32_t m0 = midpoint(t[0], t[1]), m1 = midpoint(t[1], t[2]), m2 = midpoint(t[2], t[0]);
+      next.triangles.push_back({t[0], m0, m2});
+      next.triangles.push_back({m0, t[1], m1});
+      next.triangles.push_back({m2, m1, t[2]});
+      next.triangles.push_back({m0, m1, m2});
+    }
+    fine = std::move(next);
+  }
+  ASSERT_EQ(fine.triangles.size(), 12u * 64u);
+  ASSERT_TRUE(check_enclosure(fine, occupancy).encloses());
+  DecimationReport report;
+  const ProxyMesh coarse = decimate_enclosing(fine, occupancy, 12, &report);
+  EXPECT_TRUE(check_enclosure(coarse, occupancy).encloses());
+  EXPECT_EQ(report.triangles, coarse.triangles.size());
+  EXPECT_EQ(report.triangles_before, fine.triangles.size());
+  EXPECT_LT(coarse.triangles.size(), fine.triangles.size() / 4);
+  EXPECT_EQ(report.target_met, coarse.triangles.size() <= 12);
+  EXPECT_EQ(test::corners_outside(coarse, cells, 6, 2000), 0u);
+}
+
+TEST(MeshedProxy, NoCellsIsBadInput) { EXPECT_THROW(build_meshed_proxy({}, 5, {}), Error); }

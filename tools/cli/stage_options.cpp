@@ -15,10 +15,13 @@ void add_page_size_options(CLI::App& sub, std::string& page_size, std::uint32_t&
 }
 
 void add_proxy_options(CLI::App& sub, ProxyOptions& proxy) {
-  sub.add_option("--proxy-level", proxy.proxy_level, "Occupancy level the proxy is built from (at most 8)")
+  sub.add_option(
+         "--proxy-level", proxy.proxy_level,
+         "Finest level whose proxy is meshed from its own cells (at most 8); finer levels are tightened from it")
       ->capture_default_str()
       ->check(CLI::Range(1, 8));
-  sub.add_option("--proxy-triangles", proxy.target_triangles, "Decimation target (0: no decimation)")
+  sub.add_option("--proxy-triangles", proxy.target_triangles,
+                 "Decimation target of each meshed level, doubled per tightened level (0: no decimation, no limit)")
       ->capture_default_str();
   sub.add_option("--proxy-margin", proxy.margin, "Dilation in proxy-level cells before meshing")
       ->capture_default_str()
@@ -29,6 +32,9 @@ void add_proxy_options(CLI::App& sub, ProxyOptions& proxy) {
          " more often refused for cutting into the voxels)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  sub.add_flag("--proxy-gap", proxy.measure_gap,
+               "Measure each level's proxy gap (empty cells from the proxy to the voxels along rays of 26 views) into "
+               "the stage's record");
 }
 
 LookupOptions lookup_options(const std::string& page_size, std::uint32_t block_size) {

@@ -3,28 +3,20 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/TopologyToLevelSet.h>
 #include <openvdb/tools/VolumeToMesh.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <map>
 
 #include <glm/geometric.hpp>
 
-#include "tools/voxelize/triangle_box.h"
+#include "enclosure_check.h"
+#include "level_occupancy.h"
 #include "vxp/formats/error.h"
+#include "vxp/formats/lod_points.h"
 
 namespace vxp {
 
 namespace {
-
-using DecimationMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
 // Occupied cells of level c as a dense bitmap (c <= 8: at most 16 M bits).
 struct Occupancy {
@@ -37,20 +29,25 @@ struct Occupancy {
   }
 };
 
-Occupancy occupancy_of(std::span<const PointRecord> points, std::uint32_t level, std::uint32_t c) {
+Occupancy occupancy_of(std::span<const std::uint64_t> codes, std::uint32_t level) {
   Occupancy o;
-  o.cells = 1u << c;
+  o.cells = 1u << level;
   o.bits.assign(std::size_t(o.cells) * o.cells * o.cells, false);
-  const std::uint32_t shift = level - c;
-  for (const auto& p : points) {
-    const std::uint32_t x = p.x >> shift, y = p.y >> shift, z = p.z >> shift;
-    const std::size_t i = (std::size_t(z) * o.cells + y) * o.cells + x;
-    if (!o.bits[i]) {
-      o.bits[i] = true;
-      o.list.push_back({x, y, z});
-    }
+  for (const std::uint64_t code : codes) {
+    const glm::u32vec3 c = morton_decode(code);
+    o.bits[(std::size_t(c.z) * o.cells + c.y) * o.cells + c.x] = true;
+    o.list.push_back(c);
   }
   return o;
+}
+
+// The occupied cells as ascending Morton codes.
+std::vector<std::uint64_t> codes_of(const Occupancy& o) {
+  std::vector<std::uint64_t> codes;
+  codes.reserve(o.list.size());
+  for (const auto& c : o.list) codes.push_back(morton_code(c.x, c.y, c.z));
+  std::sort(codes.begin(), codes.end());
+  return codes;
 }
 
 // Fills the cells that no 6-connected path of empty cells joins to the outside of the grid (the inside of
@@ -86,32 +83,66 @@ void fill_interior(Occupancy& o) {
         }
 }
 
-// One occupied cell of each 26-connected component of the occupancy.
-std::vector<glm::u32vec3> component_representatives(const Occupancy& o) {
+// Box dilation (grow = true) or erosion by k cells on every axis, separably: a cell is set after dilation if a set
+// cell lies within k along each axis in turn (the Chebyshev ball), after erosion if every such cell is set. Cells
+// outside the grid are empty.
+void morph(Occupancy& o, int k, bool grow) {
   const int n = static_cast<int>(o.cells);
-  std::vector<bool> seen(o.bits.size(), false);
-  std::vector<glm::u32vec3> representatives;
-  std::vector<glm::ivec3> stack;
   auto index = [n](int x, int y, int z) { return (std::size_t(z) * n + y) * n + x; };
-  for (const auto& start : o.list) {
-    if (seen[index(start.x, start.y, start.z)]) continue;
-    representatives.push_back(start);
-    seen[index(start.x, start.y, start.z)] = true;
-    stack.push_back(glm::ivec3(start));
-    while (!stack.empty()) {
-      const glm::ivec3 c = stack.back();
-      stack.pop_back();
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = c.x + dx, y = c.y + dy, z = c.z + dz;
-            if (!o.at(x, y, z) || seen[index(x, y, z)]) continue;
-            seen[index(x, y, z)] = true;
-            stack.push_back({x, y, z});
-          }
-    }
-  }
-  return representatives;
+  std::vector<bool> line(static_cast<std::size_t>(n), false);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int b = 0; b < n; ++b)
+      for (int a = 0; a < n; ++a) {
+        auto at = [&](int i) { return axis == 0 ? index(i, a, b) : axis == 1 ? index(a, i, b) : index(a, b, i); };
+        for (int i = 0; i < n; ++i) line[std::size_t(i)] = o.bits[at(i)];
+        // Running count of set cells in the window [i - k, i + k].
+        int count = 0;
+        for (int i = 0; i < std::min(k, n); ++i) count += line[std::size_t(i)];
+        for (int i = 0; i < n; ++i) {
+          if (i + k < n) count += line[std::size_t(i + k)];
+          if (i - k - 1 >= 0) count -= line[std::size_t(i - k - 1)];
+          const int window = std::min(i + k, n - 1) - std::max(i - k, 0) + 1;
+          o.bits[at(i)] = grow ? count > 0 : (count == window && i - k >= 0 && i + k < n);
+        }
+      }
+}
+
+void rebuild_list(Occupancy& o) {
+  o.list.clear();
+  const int n = static_cast<int>(o.cells);
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if (o.bits[(std::size_t(z) * n + y) * n + x])
+          o.list.push_back({std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)});
+}
+
+// What the meshed proxy of a level encloses, from its occupied cells O: the closing of O by `closing` cells with
+// the inside filled between (dilate, fill what no empty path joins to the outside, erode), so that holes in a
+// scanned shell up to 2 x closing cells wide are sealed and the proxy is one solid with no inner cavity surface
+// to rasterize; and the cells enclosed by the dilated shell, which lie at least closing + 1 cells inside O
+// (interior_cells).
+struct Solid {
+  Occupancy closed;
+  Occupancy interior;
+};
+
+Solid solid_of(std::span<const std::uint64_t> codes, std::uint32_t level, std::uint32_t closing) {
+  const Occupancy occupied = occupancy_of(codes, level);
+  Occupancy dilated = occupied;
+  morph(dilated, int(closing), true);
+  Occupancy filled = dilated;
+  fill_interior(filled);
+  Solid solid;
+  solid.interior = filled;
+  for (std::size_t i = 0; i < filled.bits.size(); ++i) solid.interior.bits[i] = filled.bits[i] && !dilated.bits[i];
+  rebuild_list(solid.interior);
+  solid.closed = filled;
+  morph(solid.closed, int(closing), false);
+  for (std::size_t i = 0; i < occupied.bits.size(); ++i)
+    if (occupied.bits[i]) solid.closed.bits[i] = true;
+  rebuild_list(solid.closed);
+  return solid;
 }
 
 // Meshes the dilated occupancy: a closed mesh in normalized coordinates. `adaptivity` (volumeToMesh's, 0..1) merges
@@ -145,70 +176,6 @@ void orient_outward(ProxyMesh& mesh) {
     for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
 }
 
-ProxyMesh decimate(const ProxyMesh& input, std::uint32_t target, double tolerance) {
-  DecimationMesh mesh;
-  std::vector<DecimationMesh::VertexHandle> v;
-  for (const auto& p : input.positions) v.push_back(mesh.add_vertex(DecimationMesh::Point(p[0], p[1], p[2])));
-  for (const auto& t : input.triangles) mesh.add_face(v[t[0]], v[t[1]], v[t[2]]);
-  OpenMesh::Decimater::DecimaterT<DecimationMesh> decimater(mesh);
-  OpenMesh::Decimater::ModQuadricT<DecimationMesh>::Handle quadric;
-  OpenMesh::Decimater::ModHausdorffT<DecimationMesh>::Handle hausdorff;
-  decimater.add(quadric);
-  decimater.module(quadric).unset_max_err();
-  decimater.add(hausdorff);
-  decimater.module(hausdorff).set_tolerance(static_cast<float>(tolerance));
-  decimater.initialize();
-  decimater.decimate_to_faces(0, target);
-  mesh.garbage_collection();
-  ProxyMesh out;
-  for (auto vh : mesh.vertices()) {
-    const auto p = mesh.point(vh);
-    out.positions.push_back({p[0], p[1], p[2]});
-  }
-  for (auto fh : mesh.faces()) {
-    std::array<std::uint32_t, 3> t{};
-    int i = 0;
-    for (auto vh : mesh.fv_range(fh)) t[i++] = static_cast<std::uint32_t>(vh.idx());
-    out.triangles.push_back(t);
-  }
-  return out;
-}
-
-// Exact enclosure of the occupied level-c cells (see the header).
-bool encloses(const ProxyMesh& mesh, const Occupancy& o) {
-  if (!is_closed_and_consistently_oriented(mesh)) return false;
-  const double scale = o.cells / 2.0;  // normalized -> cell units
-  std::atomic<bool> touches{false};
-  tbb::parallel_for(std::size_t(0), mesh.triangles.size(), [&](std::size_t i) {
-    if (touches) return;
-    glm::dvec3 c[3];
-    for (int k = 0; k < 3; ++k) {
-      const auto& p = mesh.positions[mesh.triangles[i][k]];
-      c[k] = (glm::dvec3(p[0], p[1], p[2]) + 1.0) * scale;
-    }
-    const voxelize_detail::TriangleAxes axes(c[0], c[1], c[2]);
-    const glm::dvec3 lo = glm::min(c[0], glm::min(c[1], c[2])), hi = glm::max(c[0], glm::max(c[1], c[2]));
-    for (int z = int(std::floor(lo.z)) - 1; z <= int(std::floor(hi.z)); ++z)
-      for (int y = int(std::floor(lo.y)) - 1; y <= int(std::floor(hi.y)); ++y)
-        for (int x = int(std::floor(lo.x)) - 1; x <= int(std::floor(hi.x)); ++x)
-          if (o.at(x, y, z) && x + 1 >= lo.x && x <= hi.x && y + 1 >= lo.y && y <= hi.y && z + 1 >= lo.z && z <= hi.z &&
-              axes.overlaps(glm::dvec3(x + 0.5, y + 0.5, z + 0.5), 0.5))
-            touches = true;
-  });
-  if (touches) return false;
-  // No triangle meets an occupied (closed) cell, so each connected set of occupied cells lies wholly on one
-  // side of the surface: one winding number per component decides it.
-  const auto representatives = component_representatives(o);
-  std::atomic<bool> outside{false};
-  tbb::parallel_for(std::size_t(0), representatives.size(), [&](std::size_t i) {
-    if (outside) return;
-    const auto& c = representatives[i];
-    const std::array<double, 3> centre = {(c.x + 0.5) / scale - 1, (c.y + 0.5) / scale - 1, (c.z + 0.5) / scale - 1};
-    if (winding_number(mesh, centre) < 0.5) outside = true;
-  });
-  return !outside;
-}
-
 }  // namespace
 
 double winding_number(const ProxyMesh& mesh, const std::array<double, 3>& q) {
@@ -228,16 +195,6 @@ double winding_number(const ProxyMesh& mesh, const std::array<double, 3>& q) {
   return total / (4.0 * M_PI);
 }
 
-bool is_closed_and_consistently_oriented(const ProxyMesh& mesh) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k)
-      if (++directed[{t[k], t[(k + 1) % 3]}] > 1) return false;  // an edge used twice the same way
-  for (const auto& [edge, count] : directed)
-    if (!directed.count({edge.second, edge.first})) return false;  // a border edge
-  return !mesh.triangles.empty();
-}
-
 double signed_volume(const ProxyMesh& mesh) {
   double volume = 0;
   for (const auto& t : mesh.triangles) {
@@ -250,49 +207,46 @@ double signed_volume(const ProxyMesh& mesh) {
   return volume / 6.0;
 }
 
-ProxyMesh build_enclosing_proxy(std::span<const PointRecord> points, std::uint32_t level, const ProxyOptions& options,
-                                ProxyReport* report) {
-  if (points.empty()) throw Error(ErrorKind::bad_input, "the package has no voxels to enclose");
-  const std::uint32_t c = std::min({options.proxy_level, level, 8u});
-  Occupancy occupancy = occupancy_of(points, level, c);
-  fill_interior(occupancy);
-  const double cell = 2.0 / occupancy.cells;
-  // Adaptive meshing first: it leaves the decimater 3.5 to 8.5 times fewer triangles (an axis-aligned box at proxy
-  // level 6: 42,800 uniform, 5,030 adaptive), which is most of this stage's time, since the Hausdorff bound re-checks
-  // every collapsed point at each collapse. Where the adaptive mesh cuts into an occupied cell, the uniform one is
-  // tried at the same margin before the margin grows.
+std::vector<std::uint64_t> interior_cells(std::span<const std::uint64_t> codes, std::uint32_t level,
+                                          std::uint32_t closing) {
+  if (level > 8) throw Error(ErrorKind::usage, "interior cells are found up to level 8, not " + std::to_string(level));
+  return codes_of(solid_of(codes, level, closing).interior);
+}
+
+ProxyMesh build_meshed_proxy(std::span<const std::uint64_t> codes, std::uint32_t level, const ProxyOptions& options,
+                             MeshedProxyReport* report) {
+  if (codes.empty()) throw Error(ErrorKind::bad_input, "level " + std::to_string(level) + " has no voxels to enclose");
+  if (level > 8) throw Error(ErrorKind::usage, "a meshed proxy is at most level 8, not " + std::to_string(level));
+  const Occupancy occupancy = solid_of(codes, level, options.closing).closed;
+  const std::vector<std::uint64_t> filled_codes = codes_of(occupancy);
+  const LevelOccupancy filled(level, filled_codes);
+  // Adaptive meshing first: it leaves the decimation 3.5 to 8.5 times fewer triangles (an axis-aligned box at
+  // level 6: 42,800 uniform, 5,030 adaptive). Where the adaptive mesh cuts into a cell, the uniform one is tried
+  // at the same margin before the margin grows.
   std::vector<double> adaptivities = {options.mesh_adaptivity};
   if (options.mesh_adaptivity > 0) adaptivities.push_back(0.0);
   for (std::uint32_t margin = std::max(1u, options.margin); margin <= options.margin + 3; ++margin)
     for (const double adaptivity : adaptivities) {
       ProxyMesh full = mesh_occupancy(occupancy, margin, adaptivity);
       orient_outward(full);
-      if (!encloses(full, occupancy)) continue;
-      ProxyMesh best = full;
-      bool decimated = false;
-      if (options.target_triangles > 0 && full.triangles.size() > options.target_triangles)
-        for (double tolerance : {0.5 * cell * margin, 0.25 * cell * margin}) {
-          ProxyMesh reduced = decimate(full, options.target_triangles, tolerance);
-          orient_outward(reduced);
-          if (encloses(reduced, occupancy)) {
-            best = std::move(reduced);
-            decimated = true;
-            break;
-          }
-        }
+      if (!check_enclosure(full, filled).encloses()) continue;
+      DecimationReport decimation;
+      ProxyMesh proxy = options.target_triangles > 0 && full.triangles.size() > options.target_triangles
+                            ? decimate_enclosing(full, filled, options.target_triangles, &decimation)
+                            : full;
+      if (decimation.triangles_before == 0) decimation.triangles_before = decimation.triangles = full.triangles.size();
+      decimation.target_met = options.target_triangles == 0 || proxy.triangles.size() <= options.target_triangles;
       if (report) {
-        report->proxy_level = c;
+        report->level = level;
         report->margin = margin;
         report->mesh_adaptivity = adaptivity;
-        report->triangles_before_decimation = full.triangles.size();
-        report->triangles = best.triangles.size();
-        report->volume = signed_volume(best);
-        report->decimated = decimated;
+        report->triangles_meshed = full.triangles.size();
+        report->decimation = decimation;
       }
-      return best;
+      return proxy;
     }
-  throw Error(ErrorKind::environment,
-              "could not build an enclosing proxy (margin up to " + std::to_string(options.margin + 3) + " cells)");
+  throw Error(ErrorKind::environment, "could not mesh an enclosing proxy of level " + std::to_string(level) +
+                                          " (margin up to " + std::to_string(options.margin + 3) + " cells)");
 }
 
 }  // namespace vxp

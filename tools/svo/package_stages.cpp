@@ -12,7 +12,6 @@
 #include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
-#include "vxp/formats/proxy_mesh.h"
 #include "vxp/version.h"
 
 namespace vxp {
@@ -138,56 +137,6 @@ nlohmann::json run_bake_lookup(const std::filesystem::path& package, const Looku
   return {{"stage", "bake-lookup"}, {"sections", sections_of(package, owned)}};
 }
 
-namespace {
-
-nlohmann::json proxy_record(const ProxyOptions& options, const ProxyReport& report) {
-  return {{"version", VXP_VERSION_STRING},
-          {"parameters",
-           {{"proxy_level", options.proxy_level},
-            {"target_triangles", options.target_triangles},
-            {"margin", options.margin},
-            {"mesh_adaptivity", options.mesh_adaptivity}}},
-          {"result",
-           {{"proxy_level", report.proxy_level},
-            {"margin", report.margin},
-            {"mesh_adaptivity", report.mesh_adaptivity},
-            {"triangles", report.triangles},
-            {"triangles_before_decimation", report.triangles_before_decimation},
-            {"decimated", report.decimated},
-            {"volume_normalized", report.volume}}}};
-}
-
-void write_proxy(PackageWriter& writer, const ProxyMesh& proxy) {
-  writer.add(pkg::SectionKind::proxy_mesh, pkg::kNoLevel, encode_proxy_mesh(proxy),
-             {.item_count = proxy.triangles.size()});
-}
-
-}  // namespace
-
-nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options) {
-  Metadata metadata;
-  ProxyReport report;
-  ProxyMesh proxy;
-  {
-    const PackageReader reader(package);
-    metadata = read_metadata(reader);
-    const auto levels = reader.levels(pkg::SectionKind::lod_points);
-    if (levels.empty())
-      throw_bad_input(package, "lod_points", "the package has no points to enclose (run extract-lod-points first)");
-    // The proxy level, or the finest level the package has below it.
-    std::uint32_t level = levels.front();
-    for (auto l : levels)
-      if (l <= options.proxy_level) level = l;
-    proxy = build_enclosing_proxy(read_lod_points(reader, level), level, options, &report);
-  }
-  metadata.stages["simplify-proxy"] = proxy_record(options, report);
-  update_package(package, metadata, {pkg::SectionKind::proxy_mesh}, [&](PackageWriter& w) { write_proxy(w, proxy); });
-  return {{"stage", "simplify-proxy"},
-          {"sections", sections_of(package, {pkg::SectionKind::proxy_mesh})},
-          {"triangles", report.triangles},
-          {"proxy_level", report.proxy_level}};
-}
-
 nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata metadata, const ConvertOptions& options,
                                        const std::filesystem::path& package) {
   const std::string version = VXP_VERSION_STRING;
@@ -213,12 +162,11 @@ nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata me
     for (std::uint32_t level = 0; level <= svo.finest_level; ++level)
       write_lookup_level(writer, level, lod_point_records(svo.levels[level]), options.lookup);
   });
-  ProxyReport report;
   timed("simplify-proxy", [&] {
-    const std::uint32_t level = std::min(options.proxy.proxy_level, svo.finest_level);
-    write_proxy(writer, build_enclosing_proxy(lod_point_records(svo.levels[level]), level, options.proxy, &report));
+    std::vector<std::span<const std::uint64_t>> cells;
+    for (const auto& level : svo.levels) cells.push_back(level.codes);
+    metadata.stages["simplify-proxy"] = write_proxy_sections(writer, cells, options.proxy);
   });
-  metadata.stages["simplify-proxy"] = proxy_record(options.proxy, report);
   write_metadata(writer, metadata);
   writer.commit();
   return stages;

@@ -4,7 +4,7 @@
 //   build-svo           VDB -> svo_nodes[0..L-1]
 //   extract-lod-points  VDB -> lod_points[0..L]
 //   bake-lookup         lod_points -> page_directory, lookup_pages, coarse_occupancy of every level
-//   simplify-proxy      lod_points of the proxy level -> proxy_mesh
+//   simplify-proxy      lod_points -> proxy_mesh of every level (tools/proxy/proxy_stage.h)
 //
 // Each also writes the metadata section (grid, bounds, source) and records its version and parameters
 // under metadata "stages". Running a stage on a package made from another grid is bad input.
@@ -17,7 +17,7 @@
 
 #include "package_sections.h"
 #include "sparse_voxel_octree.h"
-#include "tools/proxy/enclosing_proxy.h"
+#include "tools/proxy/proxy_stage.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/metadata.h"
 
@@ -37,9 +37,6 @@ nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, co
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
                                       const std::filesystem::path& package, unsigned normal_bits = kDefaultNormalBits);
 nlohmann::json run_bake_lookup(const std::filesystem::path& package, const LookupOptions& options);
-
-// simplify-proxy: lod_points of the proxy level -> proxy_mesh (tools/proxy/enclosing_proxy.h).
-nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options);
 
 struct ConvertOptions {
   pkg::Codec points_codec = pkg::Codec::zstd;

@@ -47,12 +47,6 @@ bool is_per_level(SectionKind kind) {
   return false;
 }
 
-bool level_allowed(SectionKind kind, std::uint32_t level) {
-  if (kind == SectionKind::proxy_mesh) return level == kNoLevel || level <= kMaxLevel;
-  if (!is_per_level(kind)) return level == kNoLevel;
-  return level <= (kind == SectionKind::textures ? kMaxTextures - 1 : kMaxLevel);
-}
-
 bool codec_allowed(SectionKind kind, Codec codec) {
   if (kind == SectionKind::metadata || kind == SectionKind::lookup_pages) return codec == Codec::none;
   if (codec == Codec::draco) return kind == SectionKind::lod_points;

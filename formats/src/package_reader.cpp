@@ -100,9 +100,9 @@ void PackageReader::parse_header_and_toc() {
       if (pkg::codec_name(codec).empty()) throw_bad_input(path, where, "unknown codec " + std::to_string(e.codec));
       if (!pkg::codec_allowed(kind, codec))
         throw_bad_input(path, where, "codec " + std::string(pkg::codec_name(codec)) + " is not allowed for this kind");
-      const bool per_level = pkg::is_per_level(kind) || kind == pkg::SectionKind::proxy_mesh;
+      const bool per_level = pkg::is_per_level(kind);
       const std::uint32_t max_level = kind == pkg::SectionKind::textures ? pkg::kMaxTextures - 1 : pkg::kMaxLevel;
-      if (per_level && !pkg::level_allowed(kind, e.level))
+      if (per_level && e.level > max_level)
         throw_bad_input(path, where,
                         "level " + std::to_string(e.level) + " is outside 0.." + std::to_string(max_level));
       if (!per_level && e.level != pkg::kNoLevel)

@@ -97,7 +97,8 @@ void PackageWriter::add_encoded(const SectionInfo& entry, std::span<const std::b
     const auto label = target_.string() + ": " + pkg::section_label(kind, entry.level);
     if (!pkg::codec_allowed(entry.kind, entry.codec))
       throw Error(ErrorKind::usage, label + ": codec " + std::string(pkg::codec_name(entry.codec)) + " is not allowed");
-    if (!pkg::level_allowed(entry.kind, entry.level))
+    const std::uint32_t max_level = entry.kind == pkg::SectionKind::textures ? pkg::kMaxTextures - 1 : pkg::kMaxLevel;
+    if (pkg::is_per_level(entry.kind) ? entry.level > max_level : entry.level != pkg::kNoLevel)
       throw Error(ErrorKind::usage, label + ": level out of range for this kind");
   }
   pad_to_alignment();

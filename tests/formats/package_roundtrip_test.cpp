@@ -159,11 +159,7 @@ TEST(PackageRoundTrip, TheWriterRefusesWhatReadersWouldRefuse) {
   PackageWriter writer(test::scratch_dir() / "refuse.vxp");
   EXPECT_THROW(writer.add(pkg::SectionKind::lookup_pages, 3, bytes_of("a"), {.codec = pkg::Codec::zstd}), Error);
   EXPECT_THROW(writer.add(pkg::SectionKind::lod_points, pkg::kMaxLevel + 1, bytes_of("a"), {}), Error);
-  EXPECT_THROW(writer.add(pkg::SectionKind::materials, 2, bytes_of("a"), {}), Error);
-  // proxy_mesh takes a level (a level's own proxy) or none (the whole object's), but not past the finest.
-  EXPECT_THROW(writer.add(pkg::SectionKind::proxy_mesh, pkg::kMaxLevel + 1, bytes_of("a"), {}), Error);
-  EXPECT_NO_THROW(writer.add(pkg::SectionKind::proxy_mesh, 2, bytes_of("a"), {}));
-  EXPECT_NO_THROW(writer.add(pkg::SectionKind::proxy_mesh, pkg::kNoLevel, bytes_of("a"), {}));
+  EXPECT_THROW(writer.add(pkg::SectionKind::proxy_mesh, 2, bytes_of("a"), {}), Error);
 }
 
 TEST(PackageRoundTrip, AddingTheSameSectionTwiceIsAUsageError) {

@@ -31,7 +31,7 @@ enum class SectionKind : std::uint32_t {
   lod_points = 3,        // per level: the voxel point cloud (lod_points_codec.h)
   page_directory = 4,    // per level: page coordinate -> bytes in lookup_pages, points of the page
   lookup_pages = 5,      // per level: lookup table pages, each compressed on its own
-  proxy_mesh = 6,        // per level, or of the whole object: the enclosing proxy in normalized object space
+  proxy_mesh = 6,        // the enclosing proxy in normalized object space [-1,1]^3
   materials = 7,         // JSON: material table
   textures = 8,          // per texture: an encoded image
   coarse_occupancy = 9,  // per level: non-empty pages and blocks, for empty-space skipping
@@ -84,9 +84,6 @@ std::string_view section_kind_name(SectionKind kind);  // "metadata", "lod_point
 std::optional<SectionKind> section_kind_from_name(std::string_view name);
 bool is_known_kind(std::uint32_t kind);
 bool is_per_level(SectionKind kind);
-// Whether a section of `kind` may carry `level`: 0..kMaxLevel for per-level kinds (textures: an index below
-// kMaxTextures), kNoLevel for the others; proxy_mesh takes either (a level's own proxy, or the whole object's).
-bool level_allowed(SectionKind kind, std::uint32_t level);
 // metadata and lookup_pages are stored as they are (lookup pages are encoded one by one inside the
 // section); draco is for lod_points only; every other kind takes none or zstd.
 bool codec_allowed(SectionKind kind, Codec codec);

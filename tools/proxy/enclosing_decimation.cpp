@@ -1,8 +1,9 @@
 #include "enclosing_decimation.h"
 
 // The mesh first: QuadricT.hh uses OpenMesh's vector traits without including them.
-#include <OpenMesh/Core/Geometry/QuadricT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <OpenMesh/Core/Geometry/QuadricT.hh>
 
 #include <algorithm>
 #include <cmath>

@@ -23,6 +23,7 @@ constexpr KindName kKinds[] = {
     {SectionKind::materials, "materials", false},
     {SectionKind::textures, "textures", true},
     {SectionKind::coarse_occupancy, "coarse_occupancy", true},
+    {SectionKind::level_proxy_mesh, "level_proxy_mesh", true},
 };
 constexpr std::string_view kCodecs[] = {"none", "zstd", "draco"};
 }  // namespace

@@ -57,14 +57,14 @@ ProxyMesh decode_proxy_mesh(std::span<const std::byte> raw, const std::string& w
 
 const SectionInfo* proxy_section_for_level(const PackageReader& reader, std::uint32_t level) {
   for (std::uint32_t l = std::min(level, pkg::kMaxLevel) + 1; l-- > 0;)
-    if (const SectionInfo* section = reader.find(pkg::SectionKind::proxy_mesh, l)) return section;
+    if (const SectionInfo* section = reader.find(pkg::SectionKind::level_proxy_mesh, l)) return section;
   return reader.find(pkg::SectionKind::proxy_mesh, pkg::kNoLevel);
 }
 
 ProxyMesh read_proxy_for_level(const PackageReader& reader, std::uint32_t level) {
   const SectionInfo* section = proxy_section_for_level(reader, level);
   if (!section)
-    throw_bad_input(reader.path(), "proxy_mesh",
+    throw_bad_input(reader.path(), "level_proxy_mesh",
                     "no proxy serves level " + std::to_string(level) + " (run `vxp simplify-proxy` on the package)");
   ProxyMesh mesh = decode_proxy_mesh(reader.read(*section), reader.where(*section));
   if (mesh.triangles.size() != section->item_count)

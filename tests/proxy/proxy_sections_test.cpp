@@ -1,4 +1,5 @@
-// The proxies in the package: convert and simplify-proxy write one proxy_mesh per level and the whole object's;
+// The proxies in the package: convert and simplify-proxy write a level_proxy_mesh per level and the whole object's
+// proxy_mesh;
 // which proxy serves a level (read_proxy_for_level, SPEC.md "proxy_mesh"), for a package of this version and a
 // 2.0 package that holds the whole object's alone.
 #include <gtest/gtest.h>
@@ -38,7 +39,8 @@ TEST(ProxySections, ConvertWritesAProxyForEveryLevelThatServesIt) {
   const auto path = converted_sphere(7);
   const PackageReader reader(path);
   for (std::uint32_t level = 0; level <= 7; ++level) {
-    const SectionInfo* own = reader.find(pkg::SectionKind::proxy_mesh, level);
+    const SectionInfo* own = reader.find(pkg::SectionKind::level_proxy_mesh, level);
+    EXPECT_EQ(own->flags & pkg::kSectionRequired, 0u);  // a 2.0 reader skips it
     ASSERT_NE(own, nullptr) << level;
     EXPECT_EQ(proxy_section_for_level(reader, level), own);
     const ProxyMesh mesh = read_proxy_for_level(reader, level);
@@ -48,7 +50,7 @@ TEST(ProxySections, ConvertWritesAProxyForEveryLevelThatServesIt) {
   // The whole object's proxy is the meshed level's (proxy_level 6), for readers that know only it.
   const SectionInfo* whole = reader.find(pkg::SectionKind::proxy_mesh);
   ASSERT_NE(whole, nullptr);
-  EXPECT_EQ(stored_bytes(reader, *whole), stored_bytes(reader, *reader.find(pkg::SectionKind::proxy_mesh, 6)));
+  EXPECT_EQ(stored_bytes(reader, *whole), stored_bytes(reader, *reader.find(pkg::SectionKind::level_proxy_mesh, 6)));
   // The record says what each level is and that it was checked.
   const auto record = read_metadata(reader).stages["simplify-proxy"];
   ASSERT_EQ(record["result"]["levels"].size(), 8u);
@@ -65,7 +67,8 @@ TEST(ProxySections, SimplifyProxyReplacesOnlyTheProxiesAndReportsEachLevel) {
   {
     const PackageReader reader(path);
     for (const auto& s : reader.sections())
-      if (s.kind != pkg::SectionKind::metadata && s.kind != pkg::SectionKind::proxy_mesh)
+      if (s.kind != pkg::SectionKind::metadata && s.kind != pkg::SectionKind::proxy_mesh &&
+          s.kind != pkg::SectionKind::level_proxy_mesh)
         before[s.label()] = stored_bytes(reader, s);
   }
   ProxyOptions options;
@@ -73,7 +76,7 @@ TEST(ProxySections, SimplifyProxyReplacesOnlyTheProxiesAndReportsEachLevel) {
   options.target_triangles = 500;
   const auto result = run_simplify_proxy(path, options);
   EXPECT_EQ(result["stage"], "simplify-proxy");
-  EXPECT_EQ(result["sections"].size(), 9u);  // proxy_mesh[0..7] and proxy_mesh
+  EXPECT_EQ(result["sections"].size(), 9u);  // level_proxy_mesh[0..7] and proxy_mesh
   ASSERT_EQ(result["levels"].size(), 8u);
   EXPECT_LE(result["levels"][6]["triangles"].get<int>(), 500);
   EXPECT_TRUE(result["levels"][7].contains("gap"));
@@ -107,8 +110,8 @@ TEST(ProxySections, ALevelWithoutItsOwnProxyUsesTheNearestCoarserOne) {
   {
     PackageWriter writer(path);
     write_metadata(writer, Metadata{});
-    writer.add(pkg::SectionKind::proxy_mesh, 3, cube, {.item_count = 12});
-    writer.add(pkg::SectionKind::proxy_mesh, 5, cube, {.item_count = 12});
+    writer.add(pkg::SectionKind::level_proxy_mesh, 3, cube, {.item_count = 12});
+    writer.add(pkg::SectionKind::level_proxy_mesh, 5, cube, {.item_count = 12});
     writer.commit();
   }
   {
@@ -135,7 +138,8 @@ TEST(ProxySections, AProxyWhoseTriangleCountDisagreesWithTheTocIsBadInput) {
   {
     PackageWriter writer(path);
     write_metadata(writer, Metadata{});
-    writer.add(pkg::SectionKind::proxy_mesh, 4, encode_proxy_mesh(test::box_in_cells(1, 0, 2)), {.item_count = 11});
+    writer.add(pkg::SectionKind::level_proxy_mesh, 4, encode_proxy_mesh(test::box_in_cells(1, 0, 2)),
+               {.item_count = 11});
     writer.commit();
   }
   EXPECT_THROW(read_proxy_for_level(PackageReader(path), 4), Error);

@@ -30,9 +30,10 @@ std::vector<std::uint64_t> read_level_cells(const PackageReader& reader, std::ui
 namespace {
 
 void add_sections(PackageWriter& writer, const std::vector<LevelProxy>& proxies, const ProxyOptions& options) {
+  // Optional (no required flag): a 2.0 reader skips them and uses the whole object's proxy.
   for (const auto& p : proxies)
-    writer.add(pkg::SectionKind::proxy_mesh, p.level, encode_proxy_mesh(p.mesh),
-               {.item_count = p.mesh.triangles.size()});
+    writer.add(pkg::SectionKind::level_proxy_mesh, p.level, encode_proxy_mesh(p.mesh),
+               {.item_count = p.mesh.triangles.size(), .flags = 0});
   const auto& whole = proxies[std::min<std::size_t>(options.proxy_level, proxies.size() - 1)].mesh;
   writer.add(pkg::SectionKind::proxy_mesh, pkg::kNoLevel, encode_proxy_mesh(whole),
              {.item_count = whole.triangles.size()});
@@ -65,7 +66,8 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
     // The package again, every section but the metadata and the proxies copied byte for byte.
     PackageWriter writer(package);
     writer.copy_from(reader, [](const SectionInfo& s) {
-      return s.kind != pkg::SectionKind::metadata && s.kind != pkg::SectionKind::proxy_mesh;
+      return s.kind != pkg::SectionKind::metadata && s.kind != pkg::SectionKind::proxy_mesh &&
+             s.kind != pkg::SectionKind::level_proxy_mesh;
     });
     write_metadata(writer, metadata);
     add_sections(writer, proxies, options);
@@ -74,7 +76,8 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
   nlohmann::json sections = nlohmann::json::object();
   const PackageReader written(package);
   for (const auto& s : written.sections())
-    if (s.kind == pkg::SectionKind::proxy_mesh) sections[s.label()] = s.stored_size;
+    if (s.kind == pkg::SectionKind::proxy_mesh || s.kind == pkg::SectionKind::level_proxy_mesh)
+      sections[s.label()] = s.stored_size;
   nlohmann::json levels = level_proxies_record(options, proxies)["result"]["levels"];
   return {{"stage", "simplify-proxy"}, {"sections", std::move(sections)}, {"levels", std::move(levels)}};
 }

@@ -1,7 +1,7 @@
 // The simplify-proxy stage as library calls: every level's enclosing proxy (level_proxies.h) into the package's
-// proxy_mesh sections, one per level, plus the whole-object proxy_mesh (a copy of the proxy of
-// ProxyOptions::proxy_level, clamped to the finest level: the one proxy that readers knowing only format 2.0's
-// single section use, as before). SPEC.md, "proxy_mesh".
+// level_proxy_mesh sections, one per level, plus the whole-object proxy_mesh (a copy of the proxy of
+// ProxyOptions::proxy_level, clamped to the finest level: the one proxy that a 2.0 reader, which skips the
+// per-level sections, uses, as before). SPEC.md, "proxy_mesh".
 //
 // The stage records what it did under metadata "stages"."simplify-proxy" (level_proxies_record): per level the
 // method, triangles, seconds, the exact check's counts, the decimation (target met or not) or tightening, and

@@ -35,6 +35,8 @@ enum class SectionKind : std::uint32_t {
   materials = 7,         // JSON: material table
   textures = 8,          // per texture: an encoded image
   coarse_occupancy = 9,  // per level: non-empty pages and blocks, for empty-space skipping
+  // per level (2.1, optional): the proxy that encloses that level's cells
+  level_proxy_mesh = 11,
 };
 
 enum class Codec : std::uint32_t { none = 0, zstd = 1, draco = 2 };

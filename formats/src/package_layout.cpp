@@ -24,6 +24,7 @@ constexpr KindName kKinds[] = {
     {SectionKind::textures, "textures", true},
     {SectionKind::coarse_occupancy, "coarse_occupancy", true},
     {SectionKind::surface_offsets, "surface_offsets", true},
+    {SectionKind::level_proxy_mesh, "level_proxy_mesh", true},
 };
 constexpr std::string_view kCodecs[] = {"none", "zstd", "draco"};
 }  // namespace

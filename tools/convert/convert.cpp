@@ -12,6 +12,7 @@
 #include "tools/common/ordered_pipeline.h"
 #include "tools/common/progress.h"
 #include "tools/common/stage_clock.h"
+#include "tools/proxy/proxy_stage.h"
 #include "tools/svo/level_sections.h"
 #include "tools/svo/octree_stream.h"
 #include "tools/svo/package_stages.h"
@@ -185,11 +186,10 @@ nlohmann::json convert_soup(const TriangleSoup& soup, const std::string& source,
     voxelizer.emplace(soup, voxelize_options, source);
   }
   const std::uint32_t finest = voxelizer->grid().finest_level;
-  const std::uint32_t proxy_level = std::min(parameters.proxy.proxy_level, finest);
   LevelSectionsOptions sections_options;
   sections_options.points_codec = parameters.points_codec;
   sections_options.lookup_options = parameters.lookup;
-  sections_options.keep_records_up_to = static_cast<int>(proxy_level);
+  sections_options.keep_finest_codes = true;  // every level's proxy is built from them
   sections_options.zstd_workers = static_cast<int>(threads);
   LevelSections sections(finest, sections_options);
   const RecordOptions records{.normal_bits = sections_options.normal_bits};
@@ -205,21 +205,20 @@ nlohmann::json convert_soup(const TriangleSoup& soup, const std::string& source,
   times.phase("stream");
 
   // simplify-proxy.
-  ProxyReport report;
-  ProxyMesh proxy;
+  std::vector<LevelProxy> proxies;
   {
     StageClock::Scope scope(&times.cpu, "simplify-proxy");
     throw_if_interrupted();
-    proxy = build_enclosing_proxy(sections.records(proxy_level), proxy_level, parameters.proxy, &report);
+    proxies = build_proxies_from_finest(sections.take_finest_codes(), finest, parameters.proxy);
   }
-  metadata.stages["simplify-proxy"] = proxy_record(parameters.proxy, report);
+  metadata.stages["simplify-proxy"] = level_proxies_record(parameters.proxy, proxies);
   times.phase("simplify-proxy");
 
   // write.
   PackageWriter writer(output);
   sections.write(writer, &times.cpu);
   throw_if_interrupted();
-  write_proxy(writer, proxy);
+  add_proxy_sections(writer, proxies, parameters.proxy);
   write_metadata(writer, metadata);
   const std::vector<SectionInfo> toc = writer.commit();
   times.phase("write");

@@ -72,6 +72,8 @@ void LevelSections::append(std::uint32_t finest_of_runs, std::span<const LevelRu
     Level& l = level_of(k);
     if (static_cast<int>(finest_of_runs - k) <= options_.keep_records_up_to)
       l.kept.insert(l.kept.end(), runs[k].records.begin(), runs[k].records.end());
+    if (options_.keep_finest_codes && finest_of_runs - k == finest_)
+      finest_codes_.insert(finest_codes_.end(), runs[k].codes.begin(), runs[k].codes.end());
     l.count += runs[k].size();
   }
 }

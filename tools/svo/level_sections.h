@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "tools/lookup/lookup_builder.h"
@@ -40,6 +41,9 @@ struct LevelSectionsOptions {
   LookupOptions lookup_options;
   // Levels up to this one keep their point records for the caller (the proxy's level); -1: none.
   int keep_records_up_to = -1;
+  // The finest level keeps its Morton codes for the caller (every level's proxy is built from them; 8 bytes a
+  // finest cell).
+  bool keep_finest_codes = false;
   // zstd's own threads for the largest sections (>= 1 keeps the bytes the same for every count).
   int zstd_workers = 1;
 };
@@ -57,6 +61,8 @@ class LevelSections {
   std::uint64_t count(std::uint32_t level) const;
   // The records of a level up to keep_records_up_to.
   const std::vector<PointRecord>& records(std::uint32_t level) const;
+  // The finest level's cells in ascending Morton order, with keep_finest_codes, handed over (empty afterwards).
+  std::vector<std::uint64_t> take_finest_codes() { return std::move(finest_codes_); }
 
   // Compresses and appends the sections (see above) to `writer`; CPU time per kind into `clock` (if any).
   void write(PackageWriter& writer, StageClock* clock = nullptr);
@@ -67,6 +73,7 @@ class LevelSections {
   std::uint32_t finest_;
   LevelSectionsOptions options_;
   std::vector<std::unique_ptr<Level>> levels_;
+  std::vector<std::uint64_t> finest_codes_;
 };
 
 // Appends every level of an octree built in memory (build_svo).

@@ -5,8 +5,9 @@
 //   build-svo           VDB -> svo_nodes[0..L-1]
 //   extract-lod-points  VDB -> lod_points[0..L] and surface_offsets[0..L]
 //   bake-lookup         lod_points -> page_directory, lookup_pages, coarse_occupancy of every level
-//                       (tools/lookup/bake_lookup.h)
-//   simplify-proxy      lod_points of the proxy level -> proxy_mesh
+#include "tools/common/package_update.h"
+#include "tools/lookup/bake_lookup.h"
+#include "tools/proxy/proxy_stage.h"
 //
 // Each also writes the metadata section (grid, bounds, source) and records its version and parameters
 // under metadata "stages", and reports the sections it wrote from the table of contents the writer returns.
@@ -24,7 +25,7 @@
 #include "sparse_voxel_octree.h"
 #include "tools/common/package_update.h"
 #include "tools/lookup/bake_lookup.h"
-#include "tools/proxy/enclosing_proxy.h"
+#include "tools/proxy/proxy_stage.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/metadata.h"
 
@@ -47,12 +48,6 @@ nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata met
 // The stages' metadata records.
 nlohmann::json build_svo_record();
 nlohmann::json lod_points_record(pkg::Codec codec, unsigned normal_bits);
-nlohmann::json proxy_record(const ProxyOptions& options, const ProxyReport& report);
-// Appends the proxy_mesh section.
-void write_proxy(PackageWriter& writer, const ProxyMesh& proxy);
-
-// simplify-proxy: lod_points of the proxy level -> proxy_mesh (tools/proxy/enclosing_proxy.h).
-nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options);
 
 struct ConvertOptions {
   pkg::Codec points_codec = pkg::Codec::zstd;

@@ -37,6 +37,7 @@ enum class SectionKind : std::uint32_t {
   textures = 8,          // per texture: an encoded image
   coarse_occupancy = 9,  // per level: non-empty pages and blocks, for empty-space skipping
   surface_offsets = 10,  // per level, optional (2.1): where the surface lies in each point's cell
+  level_proxy_mesh = 11,  // per level, optional (2.1): the proxy that encloses that level's cells
 };
 
 enum class Codec : std::uint32_t { none = 0, zstd = 1, draco = 2 };

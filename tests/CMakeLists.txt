@@ -17,7 +17,7 @@ vxp_add_test(formats_tests LABEL formats
   SOURCES formats/codec_test.cpp formats/package_roundtrip_test.cpp formats/package_corruption_test.cpp
           formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp
           formats/hostile_input_test.cpp formats/occupancy_code_test.cpp formats/lod_points_codec_test.cpp
-          formats/lod_points_stream_test.cpp formats/surface_offsets_codec_test.cpp
+          formats/lod_points_stream_test.cpp formats/surface_offsets_codec_test.cpp formats/spec_example_test.cpp
   LIBS zstd::libzstd_shared)
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp

@@ -98,6 +98,25 @@ std::vector<std::string> cells_of(const std::string& row) {
   return cells;
 }
 
+// The rows of the table after marker NAME, each split into cells: at least four rows (a table of worked values that
+// lost its rows checks nothing), each of at least `columns` cells (shorter rows fail and are dropped).
+struct Row {
+  std::string text;
+  std::vector<std::string> cells;
+};
+std::vector<Row> table(const std::string& name, std::size_t columns) {
+  std::vector<Row> rows;
+  for (const auto& line : block_after(spec_lines(), name)) {
+    Row row{line, cells_of(line)};
+    if (row.cells.size() < columns)
+      ADD_FAILURE() << "SPEC.md table " << name << ": row '" << line << "' has fewer than " << columns << " cells";
+    else
+      rows.push_back(std::move(row));
+  }
+  EXPECT_GE(rows.size(), 4u) << "SPEC.md table " << name;
+  return rows;
+}
+
 // --- The example package -------------------------------------------------------------------------------------
 
 // Two voxels of a level-1 grid, (0,0,0) and (1,0,0), under one level-0 voxel: a box of 2 x 1 x 1 object units.
@@ -274,11 +293,7 @@ TEST(SpecExample, TheExamplePackageReadsBackAsThePageDescribesIt) {
 }
 
 TEST(SpecFormulas, MortonCodesAreThoseTheTableLists) {
-  const auto rows = block_after(spec_lines(), "morton");
-  EXPECT_GE(rows.size(), 4u);
-  for (const auto& row : rows) {
-    const auto c = cells_of(row);
-    ASSERT_GE(c.size(), 4u) << row;
+  for (const auto& [row, c] : table("morton", 4)) {
     const auto x = std::stoul(c[0]), y = std::stoul(c[1]), z = std::stoul(c[2]);
     const std::uint64_t code = std::stoull(c[3], nullptr, 0);
     EXPECT_EQ(morton_code(x, y, z), code) << row;
@@ -287,12 +302,8 @@ TEST(SpecFormulas, MortonCodesAreThoseTheTableLists) {
 }
 
 TEST(SpecFormulas, OctahedralEncodingAndDecodingGiveTheTablesValues) {
-  const auto rows = block_after(spec_lines(), "octahedral");
-  EXPECT_GE(rows.size(), 4u);
-  for (const auto& row : rows) {
+  for (const auto& [row, c] : table("octahedral", 5)) {
     // | n (x, y, z) | s_x | s_y | packed | decoded (x, y, z) |
-    const auto c = cells_of(row);
-    ASSERT_GE(c.size(), 5u) << row;
     glm::vec3 n, decoded;
     ASSERT_EQ(std::sscanf(c[0].c_str(), "(%f, %f, %f)", &n.x, &n.y, &n.z), 3) << row;
     ASSERT_EQ(std::sscanf(c[4].c_str(), "(%f, %f, %f)", &decoded.x, &decoded.y, &decoded.z), 3) << row;
@@ -306,12 +317,8 @@ TEST(SpecFormulas, OctahedralEncodingAndDecodingGiveTheTablesValues) {
 }
 
 TEST(SpecFormulas, NormalsAtRestAreThoseTheTableLists) {
-  const auto rows = block_after(spec_lines(), "normals-at-rest");
-  EXPECT_GE(rows.size(), 4u);
-  for (const auto& row : rows) {
+  for (const auto& [row, c] : table("normals-at-rest", 5)) {
     // | k | s | q | zigzag(q) | s' |: q and its zigzag as the lod_points planes hold them for one point at level 0
-    const auto c = cells_of(row);
-    ASSERT_GE(c.size(), 5u) << row;
     const unsigned k = static_cast<unsigned>(std::stoul(c[0]));
     const auto s = static_cast<std::uint16_t>(static_cast<std::int16_t>(std::stoi(c[1])));
     PointRecord r{};
@@ -329,12 +336,8 @@ TEST(SpecFormulas, NormalsAtRestAreThoseTheTableLists) {
 }
 
 TEST(SpecFormulas, OccupancyCodesAreThoseTheTableLists) {
-  const auto rows = block_after(spec_lines(), "occupancy");
-  EXPECT_GE(rows.size(), 4u);
-  for (const auto& row : rows) {
+  for (const auto& [row, c] : table("occupancy", 3)) {
     // | b | cells | code |: the cells' Morton codes and the code's bytes in hex, "(no bytes)" for none
-    const auto c = cells_of(row);
-    ASSERT_GE(c.size(), 3u) << row;
     const unsigned bits = static_cast<unsigned>(std::stoul(c[0]));
     std::vector<std::uint64_t> cells;
     std::istringstream cs(c[1]);

@@ -347,9 +347,7 @@ TEST(SpecFormulas, OccupancyCodesAreThoseTheTableLists) {
     for (std::string h; bs >> h;)
       if (h.find_first_not_of("0123456789abcdef") == std::string::npos)
         code.push_back(static_cast<std::uint8_t>(std::stoul(h, nullptr, 16)));
-    if (bits > 0) {
-      EXPECT_EQ(encode_occupancy(cells, bits), code) << row;
-    }
+    EXPECT_EQ(encode_occupancy(cells, bits), code) << row;
     EXPECT_EQ(decode_occupancy(code, bits, cells.size(), "spec row"), cells) << row;
   }
 }

@@ -28,8 +28,7 @@ void main() {
   ivec4 rect = frame_instances[v_instance].rect;
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   if (any(lessThan(pixel, rect.xy)) || any(greaterThanEqual(pixel, rect.zw))) discard;
-  // Two cells of the drawn level: a coarse level's cube may reach that far out of the proxy, which encloses the
-  // finest level's voxels.
+  // How far the drawn level's cubes may reach out of this proxy (FramePlan::proxy_reach_cells).
   float occlusion_margin = frame_instances[v_instance].camera_object.w;
   bool trust_front = frame_instances[v_instance].ids.z != 0u;
   float depth = -v_view.z;

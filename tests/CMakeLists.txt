@@ -19,6 +19,7 @@ vxp_add_test(formats_tests LABEL formats
           formats/hostile_input_test.cpp formats/occupancy_code_test.cpp formats/lod_points_codec_test.cpp
           formats/lod_points_stream_test.cpp formats/surface_offsets_codec_test.cpp formats/spec_example_test.cpp
   LIBS zstd::libzstd_shared)
+target_compile_definitions(formats_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vxp_add_test(runtime_tests LABEL runtime
   SOURCES runtime/gl_context_test.cpp runtime/gpu_point_cloud_test.cpp runtime/svo_traversal_test.cpp
           runtime/frame_plan_test.cpp runtime/sparse_commit_plan_test.cpp
@@ -47,7 +48,7 @@ vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
           render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp render/billboard_methods_test.cpp
-          render/smoothing_test.cpp
+          render/smoothing_test.cpp render/level_surface_test.cpp
           voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

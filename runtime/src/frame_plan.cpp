@@ -113,7 +113,8 @@ std::vector<PlannedInstance> drawn_instances(const Scene& scene, const Camera& c
     p.rect = screen_rect(p.m, settings.width, settings.height);
     if (settings.mode == RenderMode::ssbvb && settings.box_proxy_pixels_per_triangle > 0) {
       const double pixels = double(p.rect.z - p.rect.x) * (p.rect.w - p.rect.y);
-      p.box_proxy = pixels < settings.box_proxy_pixels_per_triangle * instance.object->proxy_triangle_count();
+      p.box_proxy = pixels < settings.box_proxy_pixels_per_triangle *
+                                 instance.object->proxy_triangle_count(p.level, settings.per_level_proxy);
       plan.instances_box_proxy += p.box_proxy;
     }
     drawn.push_back(p);
@@ -202,12 +203,14 @@ void plan_ssbvb_layers(const RenderSettings& settings, FramePlan& plan, const st
       layer.groups.push_back(group);
       g = group.instances.end;
     }
-    // A pre-pass draw per run of one package, face setting and proxy (the levels of one package share its proxy).
+    // A pre-pass draw per run of one package, level, face setting and proxy (each level draws its own proxy,
+    // VoxelObject::proxy).
     for (std::uint32_t d = k; d < end;) {
       const PlannedInstance& first = order[d];
       const std::uint32_t e = run_end(d, end, [&](std::uint32_t j) {
-        return order[j].instance->object == first.instance->object && order[j].mirrored == first.mirrored &&
-               order[j].back_faces == first.back_faces && order[j].box_proxy == first.box_proxy;
+        return order[j].instance->object == first.instance->object && order[j].level == first.level &&
+               order[j].mirrored == first.mirrored && order[j].back_faces == first.back_faces &&
+               order[j].box_proxy == first.box_proxy;
       });
       layer.prepass_draws.push_back({d, e});
       d = e;
@@ -235,6 +238,7 @@ std::uint32_t choose_level(const VoxelInstance& instance, const Camera& camera, 
 FramePlan plan_frame(const Scene& scene, const Camera& camera, const RenderSettings& settings,
                      LevelStreamer* streamer) {
   FramePlan plan;
+  plan.proxy_reach_cells = settings.per_level_proxy ? 0.25 : 2.0;
   const double aspect = double(settings.width) / settings.height;
   // One depth range for the whole scene, so voxels and triangles share one depth buffer.
   std::optional<Sphere> bounds;

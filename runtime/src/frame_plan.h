@@ -71,7 +71,8 @@ struct PlannedLayer {
   InstanceRange instances;
   std::uint64_t appended_bits = 0;  // ssbvb: bits its instances take (0: none appended once)
   std::vector<PlannedGroup> groups;
-  std::vector<InstanceRange> prepass_draws;  // ssbvb: one pre-pass draw each (one package, face setting, proxy)
+  std::vector<InstanceRange> prepass_draws;  // ssbvb: one pre-pass draw each (one package and level, face setting,
+                                             // proxy)
 };
 
 struct FramePlan {
@@ -83,6 +84,10 @@ struct FramePlan {
   std::vector<PlannedInstance> instances;  // in drawing order, which is the frame's instance table
   std::vector<PlannedLayer> layers;
   std::vector<glm::uvec2> tiles;  // ssbvb: the filter's tiles, by tile coordinates
+  // ssbvb: how far (in cells of its drawn level) an instance's voxels may lie outside the proxy its pre-pass
+  // draws: a fraction of a cell for each level's own proxy, which encloses that level's cubes; two cells for the
+  // whole object's, out of which a coarse level's cubes reach (RenderSettings::per_level_proxy).
+  double proxy_reach_cells = 0.25;
   // For FrameStats.
   int instances_culled = 0;
   int instances_skipped = 0;

@@ -57,13 +57,17 @@ DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level, bo
   DecodedPoints points;
   points.level = level;
   points.where = reader.where(*section);
-  const std::vector<PointRecord> records = read_lod_points(reader, level);
+  // The surface offsets place each point's fragment on its surface plane; a package without them (2.0, or
+  // stale offsets) draws the planes through the cell centres.
+  const LodLevel lod = read_lod_level(reader, level);
+  const std::vector<PointRecord>& records = lod.records;
   points.count = records.size();
   // glDispatchCompute counts groups in 32 bits and lookup ids are 32-bit; one level fits either way.
   if (points.count > 0xFFFFFFFEull)
     throw_bad_input(reader.path(), section->label(), "more than 2^32 - 2 points in one level");
   points.surface.resize(records.size());
-  for (std::size_t i = 0; i < records.size(); ++i) points.surface[i] = gpu_surface_word(records[i], 0);
+  for (std::size_t i = 0; i < records.size(); ++i)
+    points.surface[i] = gpu_surface_word(records[i], lod.surface_offsets.empty() ? 0 : lod.surface_offsets[i]);
   // Colours and materials go to the GPU only where they differ between points.
   const bool one_colour = std::all_of(records.begin(), records.end(), [&](const PointRecord& r) {
     return (r.srgba & 0xFFFFFFu) == (records.front().srgba & 0xFFFFFFu);

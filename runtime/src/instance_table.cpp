@@ -18,9 +18,9 @@ void upload_instance_table(const FramePlan& plan, const FrameTargets& targets) {
       e.normal_to_view[c] = glm::vec4(p.m.normal_to_view[c], 0.0f);
       e.view_to_object[c] = glm::vec4(p.m.view_to_object[c], 0.0f);
     }
-    // w: the pre-pass occlusion margin, two cells of the drawn level (a coarse level's cube may reach that far
-    // out of the proxy, which encloses the finest level's voxels).
-    e.camera_object = glm::vec4(p.m.camera_object, static_cast<float>(2 * p.instance->cell_size_world(p.level)));
+    // w: the pre-pass occlusion margin, as far as the drawn level's cubes may reach out of the proxy drawn.
+    e.camera_object =
+        glm::vec4(p.m.camera_object, static_cast<float>(plan.proxy_reach_cells * p.instance->cell_size_world(p.level)));
     e.tint = glm::vec4(p.instance->tint, 1.0f);
     e.rect = p.rect;
     // Eq. 1 per instance: distances in units of its own bounding radius, taps within two of its cells in depth.

@@ -41,11 +41,12 @@ void append_bounding_box(ProxyMesh& mesh) {
 }
 }  // namespace
 
-GpuProxy::GpuProxy(const PackageReader& reader) {
-  const SectionInfo* section = reader.find(pkg::SectionKind::proxy_mesh);
-  if (!section)
-    throw_bad_input(reader.path(), "proxy_mesh", "the package has no proxy (run `vxp simplify-proxy` on it)");
-  ProxyMesh mesh = decode_proxy_mesh(reader.read(*section), reader.where(*section));
+GpuProxy::GpuProxy(const PackageReader& reader, const SectionInfo& section) {
+  ProxyMesh mesh = decode_proxy_mesh(reader.read(section), reader.where(section));
+  if (mesh.triangles.size() != section.item_count)
+    throw Error(ErrorKind::bad_input, reader.where(section) + ": holds " + std::to_string(mesh.triangles.size()) +
+                                          " triangles, the table of contents says " +
+                                          std::to_string(section.item_count));
   triangles_ = static_cast<std::uint32_t>(mesh.triangles.size());
   append_bounding_box(mesh);
   glCreateVertexArrays(1, &vertex_array_);
@@ -123,14 +124,22 @@ std::uint64_t VoxelObject::point_count(std::uint32_t level) const {
   return section ? section->item_count : 0;
 }
 
-std::uint32_t VoxelObject::proxy_triangle_count() const {
-  const SectionInfo* section = reader_.find(pkg::SectionKind::proxy_mesh);
+const SectionInfo* VoxelObject::proxy_section(std::uint32_t level, bool per_level) const {
+  return per_level ? proxy_section_for_level(reader_, level) : reader_.find(pkg::SectionKind::proxy_mesh);
+}
+
+std::uint32_t VoxelObject::proxy_triangle_count(std::uint32_t level, bool per_level) const {
+  const SectionInfo* section = proxy_section(level, per_level);
   return section ? static_cast<std::uint32_t>(section->item_count) : 0;
 }
 
-const GpuProxy& VoxelObject::proxy() {
-  if (!proxy_) proxy_ = std::make_unique<GpuProxy>(reader_);
-  return *proxy_;
+const GpuProxy& VoxelObject::proxy(std::uint32_t level, bool per_level) {
+  const SectionInfo* section = proxy_section(level, per_level);
+  if (!section)
+    throw_bad_input(reader_.path(), "proxy_mesh", "the package has no proxy (run `vxp simplify-proxy` on it)");
+  auto& slot = proxies_[section->offset];
+  if (!slot) slot = std::make_unique<GpuProxy>(reader_, *section);
+  return *slot;
 }
 
 const GpuPointCloud& VoxelObject::points(std::uint32_t level, bool with_cells) {
@@ -176,7 +185,7 @@ std::map<std::string, std::uint64_t> VoxelObject::gpu_bytes() const {
   for (const auto& [level, cloud] : points_) bytes["points"] += cloud->gpu_bytes();
   for (const auto& [key, table] : lookups_) bytes["lookup"] += table->gpu_bytes();
   for (const auto& [level, svo] : svos_) bytes["svo"] += svo->gpu_bytes();
-  if (proxy_) bytes["proxy"] += proxy_->gpu_bytes();
+  for (const auto& [offset, proxy] : proxies_) bytes["proxy"] += proxy->gpu_bytes();
   return bytes;
 }
 

@@ -516,8 +516,11 @@ TEST_F(RenderCli, AMissingPackageIsBadInputNamingTheFile) {
 
 TEST_F(RenderCli, ACorruptedPackageIsBadInputAndLeavesNoImage) {
   auto bytes = vxp::test::read_file(package_);
-  ASSERT_GT(bytes.size(), 64u);
-  for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 16; ++i) bytes[i] ^= std::byte{0xff};
+  // 16 bytes of the metadata section, which every render reads (the middle of the file may be a section that
+  // this view never reads, such as another level's proxy).
+  const vxp::SectionInfo metadata = *vxp::PackageReader(package_).find(vxp::pkg::SectionKind::metadata);
+  ASSERT_GE(metadata.stored_size, 16u);
+  for (std::size_t i = metadata.offset; i < metadata.offset + 16; ++i) bytes[i] ^= std::byte{0xff};
   const fs::path bad = dir_ / "bad.vxp", out = dir_ / "out.png";
   vxp::test::write_file(bad, bytes);
   inputs_ = files_in_dir();

@@ -196,6 +196,10 @@ TEST(Instances, FourThousandNinetySixInstancesRender) {
   const Camera camera = looking_at({0, 45, 120}, {0, 0, 0});
   RenderSettings settings = test::test_settings(192, RenderMode::ssbvb);
   settings.height = 108;
+  // Each instance's own level's proxy, never its box: the far rows draw coarse levels, whose proxies enclose
+  // cubes up to a quarter of the sphere wide, and whose boxes are larger still, too large to hide behind a
+  // near row (the proxies, at this view, do).
+  settings.box_proxy_pixels_per_triangle = 0;
   const Frame f = render_scene(grid, settings, camera);
   EXPECT_EQ(f.stats.instances_drawn + f.stats.instances_culled + f.stats.instances_skipped, 4096);
   EXPECT_GT(f.stats.instances_drawn, 3000);

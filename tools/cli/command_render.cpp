@@ -36,6 +36,7 @@ struct RenderOptions {
   bool frames_given = false;
   float skip_below = 0.0f;
   std::string occlusion = "on";
+  std::string proxy = "level";
   double gpu_budget_mb = 0;
   double upload_budget_mb = 64;
   std::string output = "render.png";
@@ -136,6 +137,9 @@ RenderSettings settings_from(const RenderOptions& o) {
   if (o.occlusion != "on" && o.occlusion != "off")
     throw Error(ErrorKind::usage, "--occlusion '" + o.occlusion + "': expected on or off");
   s.occlusion_culling = o.occlusion == "on";
+  if (o.proxy != "level" && o.proxy != "object")
+    throw Error(ErrorKind::usage, "--proxy '" + o.proxy + "': expected level or object");
+  s.per_level_proxy = o.proxy == "level";
   if (!(o.gpu_budget_mb >= 0) || !(o.upload_budget_mb > 0))
     throw Error(ErrorKind::usage, "--gpu-budget must be 0 (no streaming) or more, --upload-budget more than 0 (MB)");
   s.gpu_budget_bytes = static_cast<std::uint64_t>(o.gpu_budget_mb * 1048576.0);
@@ -404,6 +408,10 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--occlusion", o->occlusion,
                   "on: instances are drawn nearest first and a proxy pixel behind what is drawn starts no march")
+      ->capture_default_str();
+  sub->add_option("--proxy", o->proxy,
+                  "ssbvb: level: the pre-pass draws the proxy of the level drawn (a package's level_proxy_mesh); "
+                  "object: the whole object's one proxy for every level")
       ->capture_default_str();
   sub->add_option("--gpu-budget", o->gpu_budget_mb,
                   "Stream under this GPU memory budget, MB: levels' points, and lookup tables page by page, only "

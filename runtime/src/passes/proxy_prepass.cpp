@@ -35,7 +35,8 @@ void draw_proxy_prepass(const FrameContext& frame, const PlannedLayer& layer) {
     const PlannedInstance& first = frame.plan.instances[draw.begin];
     glUniform1i(pre.uniform("instance_base"), static_cast<GLint>(draw.begin));
     glFrontFace(first.mirrored ? GL_CW : GL_CCW);
-    first.instance->object->proxy().draw_instances(static_cast<int>(draw.end - draw.begin), first.box_proxy);
+    first.instance->object->proxy(first.level, frame.settings.per_level_proxy)
+        .draw_instances(static_cast<int>(draw.end - draw.begin), first.box_proxy);
   }
   glFrontFace(GL_CCW);
   glDisablei(GL_BLEND, 0);

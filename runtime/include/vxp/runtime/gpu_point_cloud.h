@@ -18,6 +18,7 @@
 #include <glm/vec4.hpp>
 
 #include "vxp/formats/lod_points.h"
+#include "vxp/formats/surface_offsets.h"
 
 namespace vxp {
 
@@ -33,10 +34,9 @@ struct GpuDecodedPoint {
 };
 
 // The GPU's 32-bit surface word of a record: its normal at 12 bits a component, and `offset` (the surface plane's
-// offset from the cell centre along the normal, in units of kSurfaceOffsetUnit cells, -127..127).
+// offset from the cell centre along the normal: the package's surface_offsets byte, in units of
+// kSurfaceOffsetUnit cells, vxp/formats/surface_offsets.h).
 std::uint32_t gpu_surface_word(const PointRecord& record, std::int8_t offset);
-// The unit of a surface offset: 127 units are half the cell's diagonal, as far as a plane through the cell can be.
-inline constexpr double kSurfaceOffsetUnit = 0.8660254037844386 / 127;
 // An RGB565 colour from an sRGB RGBA8 one (R in the low byte), rounding.
 std::uint16_t gpu_colour(std::uint32_t srgba);
 

@@ -81,6 +81,10 @@ struct RenderSettings {
   // proxy has more triangles than pixels, and rasterizing them costs more than the march they save (the
   // 4096-bunny grid: 2000 triangles each, about 900 pixels). 0: always the proxy.
   float box_proxy_pixels_per_triangle = 1.0f;
+  // ssbvb: each instance's pre-pass draws the proxy of the level it draws (the level's own, which keeps its rays a
+  // few cells from that level's voxels), or, off, the whole object's single proxy for every level (a 2.0
+  // package's only one; kept to measure what the levels' own save).
+  bool per_level_proxy = true;
   // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
   // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
   bool occlusion_culling = true;

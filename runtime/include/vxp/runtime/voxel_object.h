@@ -21,12 +21,13 @@ namespace vxp {
 class GpuPointCloud;
 class GpuSvo;
 
-// The proxy mesh on the GPU (vertex array with positions and indices, normalized object space), and its
+// A proxy mesh on the GPU (vertex array with positions and indices, normalized object space), and its
 // bounding box as a second, 12-triangle proxy: it encloses whatever the proxy encloses, so a pre-pass may draw
 // it instead where the proxy would have more triangles than pixels (RenderSettings::box_proxy_pixels_per_triangle).
 class GpuProxy {
  public:
-  GpuProxy(const PackageReader& reader);
+  // The proxy of `section` (a proxy_mesh or level_proxy_mesh section of `reader`).
+  GpuProxy(const PackageReader& reader, const SectionInfo& section);
   ~GpuProxy();
   GpuProxy(const GpuProxy&) = delete;
   GpuProxy& operator=(const GpuProxy&) = delete;
@@ -64,16 +65,19 @@ class VoxelObject {
   // Levels with lod_points, ascending.
   const std::vector<std::uint32_t>& levels() const { return levels_; }
   // What the table of contents says, without reading a section (a frame plans with these before any upload):
-  // the points of a stored level, and the proxy's triangles (0 without a proxy).
+  // the points of a stored level, and the triangles of the proxy that serves a level (0 without a proxy).
   std::uint64_t point_count(std::uint32_t level) const;
-  std::uint32_t proxy_triangle_count() const;
+  std::uint32_t proxy_triangle_count(std::uint32_t level, bool per_level) const;
   // The stored level nearest to `level` from below (or the coarsest); throws usage if none is at or below
   // `level` and `exact` is set.
   std::uint32_t stored_level(std::uint32_t level, bool exact) const;
 
   // GPU resources, uploaded on first use (needs the context current). Throw vxp::Error (bad_input) when
   // the package lacks the section.
-  const GpuProxy& proxy();
+  // The proxy that serves `level` (`per_level`: the level's own, else the nearest coarser level's, else the
+  // whole object's, SPEC.md "proxy_mesh"; otherwise the whole object's proxy_mesh). Levels served by the same
+  // section share one upload.
+  const GpuProxy& proxy(std::uint32_t level, bool per_level);
   // `with_cells`: the points' cells too (the points mode, which draws them without a lookup).
   const GpuPointCloud& points(std::uint32_t level, bool with_cells = false);
   const GpuLookupTable& lookup(std::uint32_t level, LookupBackend backend);
@@ -99,7 +103,8 @@ class VoxelObject {
   glm::dmat4 placement_;
   glm::dmat4 model_;
   std::vector<std::uint32_t> levels_;
-  std::unique_ptr<GpuProxy> proxy_;
+  const SectionInfo* proxy_section(std::uint32_t level, bool per_level) const;
+  std::map<std::uint64_t, std::unique_ptr<GpuProxy>> proxies_;  // by section offset
   std::map<std::uint32_t, std::unique_ptr<GpuPointCloud>> points_;
   std::map<std::pair<std::uint32_t, LookupBackend>, std::unique_ptr<GpuLookupTable>> lookups_;
   std::map<std::uint32_t, std::unique_ptr<GpuSvo>> svos_;

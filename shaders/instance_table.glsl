@@ -11,7 +11,7 @@ struct FrameInstance {
   ivec4 rect;            // the screen rectangle [xy, zw) its passes stay inside
   vec4 smoothing;        // x: Eq. 1's distance unit (its bounding radius), y: the smoothing's depth tolerance
   uvec4 ids;             // x: object id; y: first bit of its points in the appended-point bits (~0: none);
-                         // z: 1 where the filter may start at the proxy's front face (trust_front_faces)
+                         // z: 1 where the eye is outside the proxy (its back faces may be occlusion-tested)
 };
 layout(std430, binding = BINDING_FRAME_INSTANCES) readonly buffer FrameInstances { FrameInstance frame_instances[]; };
 

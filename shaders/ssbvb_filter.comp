@@ -3,8 +3,9 @@
 // where the pixel's ray enters the proxy and where it leaves it for the last time, and put the first voxel hit into
 // the pixel's SSBVB slot. The proxy encloses every voxel, so no voxel lies on the ray before its first entry or
 // after its last exit; between them the march skips the empty pages and blocks (a ray that leaves the proxy at a
-// concavity and enters it again crosses the gap in a few steps). When the eye may be inside the proxy (the
-// instance does not trust front faces), or no front face is there, the ray starts at the near plane.
+// concavity and enters it again crosses the gap in a few steps). Where the ray starts inside the proxy (a back
+// face lies before every front face: the near plane cuts the proxy), or no front face is there, it starts at the
+// near plane.
 //
 // One dispatch per group of the frame plan (runtime/src/frame_plan.h): the instances [group_begin, group_end) of
 // the frame's instance table (one package at one level, in one layer of non-overlapping rectangles), over a list
@@ -25,9 +26,9 @@
 layout(local_size_x = FILTER_TILE_PIXELS, local_size_y = FILTER_TILE_PIXELS) in;
 
 // The pre-pass (proxy_prepass.frag): x the linear depth of the nearest front face, y minus that of the farthest
-// back face (+inf where none); the instance + 1 whose proxy covers the pixel (0: none). Images, as in the paper's
-// Listing 1: llvmpipe's sampler path costs as much as the whole march here.
-layout(rg32f, binding = IMAGE_PROXY_SPAN) readonly uniform image2D proxy_span;
+// back face, z that of the nearest back face (+inf where none); the instance + 1 whose proxy covers the pixel (0:
+// none). Images, as in the paper's Listing 1: llvmpipe's sampler path costs as much as the whole march here.
+layout(rgba32f, binding = IMAGE_PROXY_SPAN) readonly uniform image2D proxy_span;
 layout(r32ui, binding = IMAGE_PROXY_INSTANCE) readonly uniform uimage2D proxy_instance;
 // One indirect draw command (vertex count, instances, first vertex, base instance) per group of the frame.
 struct DrawCommand {
@@ -67,7 +68,7 @@ void main() {
   }
   slots[slot].x = LOOKUP_EMPTY;
   if (instance < 0) return;
-  vec2 span = imageLoad(proxy_span, pixel).xy;
+  vec3 span = imageLoad(proxy_span, pixel).xyz;
   const float kNone = uintBitsToFloat(0x7F800000u);  // +inf: no face of that kind on the pixel
   bool has_entry = span.x < kNone, has_exit = span.y < kNone;
   if (!has_entry && !has_exit) return;  // every face on it hidden behind what was drawn before
@@ -81,11 +82,10 @@ void main() {
   // t = 1 at the far plane, so a linear depth d is at t = d / far_plane. Back off a cell and a half from either
   // face: their depths are interpolated, and a little more of the march only costs empty steps.
   float margin = 1.5 / (length(direction) * 0.5 * float(lookup_grid_cells));
-  // False where the eye may be inside the proxy (the renderer then draws its back faces): a front face nearest on
-  // a ray then does not prove that the ray was outside the proxy before it (a decimated proxy can hold folded
-  // triangles lying in its surface, facing in), so every ray starts at the near plane.
-  const bool trust_front = frame_instances[instance].ids.z != 0u;
-  if (has_entry && trust_front) t_begin = max(t_begin, span.x / far_plane - margin);
+  // The ray starts at the nearest front face where no back face lies before it. A back face nearer than every
+  // front face means that the ray starts inside the proxy (the near plane cuts it, or a decimated proxy's folded
+  // triangle lies in its surface facing in): the march then starts at the near plane.
+  if (has_entry && span.z >= span.x) t_begin = max(t_begin, span.x / far_plane - margin);
   if (has_exit) t_end = min(t_end, -span.y / far_plane + margin);
   if (t_begin > t_end) return;
 

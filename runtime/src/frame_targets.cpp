@@ -105,7 +105,7 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   smoothed = make_texture(GL_RGBA16F, w, h);
   depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
   colour = make_texture(GL_RGBA8, w, h);
-  proxy_span = make_texture(GL_RG32F, w, h);
+  proxy_span = make_texture(GL_RGBA32F, w, h);
   proxy_instance = make_texture(GL_R32UI, w, h);
   gbuffer_fbo =
       make_framebuffer({albedo, position, normal, object, smoothing}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);

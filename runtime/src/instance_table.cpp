@@ -26,7 +26,7 @@ void upload_instance_table(const FramePlan& plan, const FrameTargets& targets) {
     // Eq. 1 per instance: distances in units of its own bounding radius, taps within two of its cells in depth.
     e.smoothing = glm::vec4(static_cast<float>(p.instance->source_bounds().radius),
                             static_cast<float>(2 * p.instance->cell_size_world(p.level)), 0.0f, 0.0f);
-    // z: whether the filter may start at the proxy's front face.
+    // z: whether the eye is outside the proxy, so that the pre-pass may drop its back faces behind what is drawn.
     e.ids = glm::uvec4(p.instance->id, p.appended_bit, p.back_faces ? 0u : 1u, 0);
   }
   FrameTargets::fill(targets.instances, table.data(), table.size() * sizeof(gpu::FrameInstance));

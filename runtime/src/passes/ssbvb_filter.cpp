@@ -60,7 +60,7 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
     glUniform1i(filter.uniform("group_begin"), static_cast<GLint>(g.instances.begin));
     glUniform1i(filter.uniform("group_end"), static_cast<GLint>(g.instances.end));
     glUniform1i(filter.uniform("group_draw"), static_cast<GLint>(g.draw));
-    glBindImageTexture(IMAGE_PROXY_SPAN, t.proxy_span, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RG32F);
+    glBindImageTexture(IMAGE_PROXY_SPAN, t.proxy_span, 0, GL_FALSE, 0, GL_READ_ONLY, GL_RGBA32F);
     glBindImageTexture(IMAGE_PROXY_INSTANCE, t.proxy_instance, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32UI);
     if (g.tile_count > 0)
       glDispatchCompute(std::min<std::uint32_t>(g.tile_count, FILTER_TILES_PER_ROW),

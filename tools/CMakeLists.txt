@@ -1,9 +1,10 @@
 # tools/: the offline stages (each a library that tests call) and the `vxp` command line over them.
 
 # Helpers every tool shares: progress bars, atomic output files.
-add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp common/interrupt.cpp common/package_update.cpp)
+add_library(vxp_tool_common STATIC common/progress.cpp common/atomic_output.cpp common/heap_settings.cpp common/interrupt.cpp common/package_update.cpp
+  common/level_bytes.cpp)
 target_include_directories(vxp_tool_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vxp_tool_common PUBLIC vxp_formats PRIVATE vxp_warnings)
+target_link_libraries(vxp_tool_common PUBLIC vxp_formats nlohmann_json::nlohmann_json PRIVATE vxp_warnings)
 
 add_library(vxp_inspect STATIC inspect/inspect.cpp)
 target_link_libraries(vxp_inspect PUBLIC vxp_formats vxp_tool_common OpenMeshCore PRIVATE vxp_warnings)

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "tools/common/interrupt.h"
+#include "tools/common/level_bytes.h"
 #include "tools/common/ordered_pipeline.h"
 #include "tools/common/progress.h"
 #include "tools/common/stage_clock.h"
@@ -141,33 +142,6 @@ void stream_levels(const SurfaceVoxelizer& voxelizer, LevelSections& sections, c
   for (std::uint32_t level = 0; level <= finest - depth; ++level) sections.append(level, coarse.runs()[level], &cpu);
 }
 
-// Per level, from the table of contents: voxels, pages, bytes of each section and per voxel (as inspect shows).
-nlohmann::json levels_summary(const std::vector<SectionInfo>& toc) {
-  std::map<std::uint32_t, nlohmann::json> levels;
-  for (const auto& s : toc) {
-    if (s.level == pkg::kNoLevel || s.kind == pkg::SectionKind::textures) continue;
-    auto& level = levels[s.level];
-    level["level"] = s.level;
-    level["sections"][std::string(pkg::section_kind_name(s.kind))] = s.stored_size;
-    if (s.kind == pkg::SectionKind::lod_points) level["voxels"] = s.item_count;
-    if (s.kind == pkg::SectionKind::page_directory) level["pages"] = s.item_count;
-  }
-  nlohmann::json out = nlohmann::json::array();
-  for (auto& [index, level] : levels) {
-    if (level.value("voxels", std::uint64_t(0)) > 0) {
-      const double voxels = level["voxels"].get<double>();
-      double total = 0;
-      for (auto& [kind, bytes] : level["sections"].items()) {
-        level["bytes_per_voxel"][kind] = bytes.get<double>() / voxels;
-        total += bytes.get<double>();
-      }
-      level["bytes_per_voxel"]["total"] = total / voxels;
-    }
-    out.push_back(level);
-  }
-  return out;
-}
-
 }  // namespace
 
 nlohmann::json convert_soup(const TriangleSoup& soup, const std::string& source, const std::filesystem::path& output,
@@ -239,7 +213,7 @@ nlohmann::json convert_soup(const TriangleSoup& soup, const std::string& source,
       {"threads", threads},
       {"stages", times.stages()},
       {"phases", times.phases},
-      {"levels", levels_summary(toc)},
+      {"levels", level_bytes(toc)},
   };
 }
 

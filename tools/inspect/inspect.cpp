@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "tools/common/atomic_output.h"
+#include "tools/common/level_bytes.h"
 #include "vxp/formats/coarse_occupancy.h"
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
@@ -53,7 +54,6 @@ json inspect_package(const PackageReader& reader) {
   out["file_bytes"] = reader.file_size();
 
   json sections = json::array();
-  std::map<std::uint32_t, json> levels;
   for (const auto& s : reader.sections()) {
     json entry = {{"kind", kind_name(s)},
                   {"offset", s.offset},
@@ -63,32 +63,12 @@ json inspect_package(const PackageReader& reader) {
                   {"ratio", s.stored_size ? double(s.raw_size) / double(s.stored_size) : 0.0},
                   {"items", s.item_count},
                   {"required", (s.flags & pkg::kSectionRequired) != 0}};
-    if (s.level != pkg::kNoLevel) {
-      entry["level"] = s.level;
-      auto& level = levels[s.level];
-      level["level"] = s.level;
-      level["sections"][kind_name(s)] = s.stored_size;
-      if (s.kind == pkg::SectionKind::lod_points) level["voxels"] = s.item_count;
-      if (s.kind == pkg::SectionKind::page_directory) level["pages"] = s.item_count;
-    }
+    if (s.level != pkg::kNoLevel) entry["level"] = s.level;
     sections.push_back(entry);
   }
   out["sections"] = sections;
 
-  json per_level = json::array();
-  for (auto& [index, level] : levels) {
-    if (level.contains("voxels") && level["voxels"].get<std::uint64_t>() > 0) {
-      const double voxels = level["voxels"].get<double>();
-      double total = 0;
-      for (auto& [kind, bytes] : level["sections"].items()) {
-        level["bytes_per_voxel"][kind] = bytes.get<double>() / voxels;
-        total += bytes.get<double>();
-      }
-      level["bytes_per_voxel"]["total"] = total / voxels;
-    }
-    per_level.push_back(level);
-  }
-  out["levels"] = per_level;
+  out["levels"] = level_bytes(reader.sections());
 
   if (reader.find(pkg::SectionKind::metadata)) {
     const Metadata m = read_metadata(reader);

@@ -171,6 +171,7 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
   if (header_.cell_format != kCellFormatOccupancy)
     fail("cell format " + std::to_string(header_.cell_format) + ", expected " + std::to_string(kCellFormatOccupancy) +
          " (occupancy code)");
+  if (header_.reserved != 0) fail("reserved header field is " + std::to_string(header_.reserved) + ", expected 0");
   page_bits_ = page_bits(header_.page_size);
   if (level > pkg::kMaxLevel || header_.grid_cells != (1u << level))
     fail("grid of " + std::to_string(header_.grid_cells) + " cells does not match level " + std::to_string(level));
@@ -188,6 +189,7 @@ LookupPages::LookupPages(const PackageReader& reader, std::uint32_t level) : rea
     for (int a = 0; a < 3; ++a)
       if (std::uint64_t(e.page[a]) * header_.page_size[a] >= header_.grid_cells)
         fail(entry + "outside the level's grid");
+    if (e.reserved0 != 0 || e.reserved1 != 0) fail(entry + "reserved fields are not 0");
     if (e.codec > static_cast<std::uint32_t>(pkg::Codec::zstd))
       fail(entry + "unknown codec " + std::to_string(e.codec));
     if (e.offset > pages_section_->stored_size || e.stored_size > pages_section_->stored_size - e.offset)

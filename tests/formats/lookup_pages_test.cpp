@@ -237,3 +237,24 @@ TEST(LookupPages, ADirectoryWithIdsPastThirtyTwoBitsIsBadInput) {
     EXPECT_NE(std::string(e.what()).find("page_directory[5]"), std::string::npos) << e.what();
   }
 }
+
+// SPEC.md: a reader refuses non-zero reserved fields (a later version may give them a meaning).
+TEST(LookupPages, ADirectoryEntryWithReservedFieldsSetIsBadInputNamingTheEntry) {
+  for (int field = 0; field < 2; ++field) {
+    const auto path = damaged_lookup("reserved.vxp", [&](std::vector<PageEntry>& entries, std::vector<std::byte>&) {
+      if (field == 0)
+        entries[3].reserved0 = 1;
+      else
+        entries[3].reserved1 = std::uint64_t(1) << 40;
+    });
+    const PackageReader reader(path);
+    try {
+      LookupPages lookup(reader, 5);
+      ADD_FAILURE() << "field " << field << " accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_input);
+      EXPECT_NE(std::string(e.what()).find("entry 3"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("reserved"), std::string::npos) << e.what();
+    }
+  }
+}

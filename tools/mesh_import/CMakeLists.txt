@@ -7,7 +7,8 @@ add_library(vxp_openimageio INTERFACE)
 get_target_property(VXP_OIIO_LOCATION OpenImageIO::OpenImageIO IMPORTED_LOCATION_NONE)
 target_link_libraries(vxp_openimageio INTERFACE "${VXP_OIIO_LOCATION}" OpenImageIO::OpenImageIO_Util)
 
-add_library(vxp_mesh_import STATIC mesh_import.cpp import_openmesh.cpp ply_check.cpp import_gltf.cpp texture.cpp)
+add_library(vxp_mesh_import STATIC mesh_import.cpp import_openmesh.cpp ply_check.cpp import_gltf.cpp texture.cpp
+  texture_footprint.cpp)
 target_include_directories(vxp_mesh_import PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vxp_mesh_import
   PUBLIC vxp_formats

@@ -1,15 +1,18 @@
 // glTF 2.0 and GLB through tinygltf: the default scene flattened with its node transforms, triangle
-// primitives (strips and fans converted), baseColorFactor / baseColorTexture, and KHR_draco_mesh_compression
-// primitives decoded with Draco (Debian's tinygltf is built without TINYGLTF_ENABLE_DRACO, so the compressed
-// buffer view is handed to draco::Decoder here). Images are decoded by OpenImageIO, not tinygltf's stb_image.
+// primitives (strips and fans converted), NORMAL, COLOR_0, baseColorFactor / baseColorTexture, alphaMode /
+// alphaCutoff, and KHR_draco_mesh_compression primitives decoded with Draco (Debian's tinygltf is built without
+// TINYGLTF_ENABLE_DRACO, so the compressed buffer view is handed to draco::Decoder here). Images are decoded by
+// OpenImageIO, not tinygltf's stb_image.
 #include <draco/compression/decode.h>
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 
 #include <fstream>
 #include <iterator>
@@ -152,6 +155,9 @@ struct GltfReader {
   TriangleSoup soup;
   std::map<int, int> material_of;  // glTF material -> soup material
   std::map<int, int> texture_of;   // glTF image -> soup texture (-1: unreadable)
+  // What is not carried, counted so that each kind is one warning (see warn_not_carried).
+  std::uint64_t points = 0, lines = 0, morphed = 0, skinned_nodes = 0;
+  std::uint64_t normal_maps = 0, occlusion_maps = 0, blended = 0;
 
   std::string where_primitive(int mesh, int primitive) const {
     return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive);
@@ -290,6 +296,17 @@ struct GltfReader {
       const auto& pbr = source.pbrMetallicRoughness;
       for (int c = 0; c < 3 && static_cast<std::size_t>(c) < pbr.baseColorFactor.size(); ++c)
         material.base_color_factor[c] = static_cast<float>(pbr.baseColorFactor[c]);
+      if (pbr.baseColorFactor.size() == 4) material.base_alpha = static_cast<float>(pbr.baseColorFactor[3]);
+      if (source.alphaMode == "MASK") {
+        material.alpha_mode = AlphaMode::mask;
+        material.alpha_cutoff = static_cast<float>(source.alphaCutoff);
+      } else if (source.alphaMode == "BLEND") {
+        material.alpha_mode = AlphaMode::mask;  // voxels are opaque: the more opaque half is kept
+        material.alpha_cutoff = 0.5f;
+        ++blended;
+      }
+      if (source.normalTexture.index >= 0) ++normal_maps;
+      if (source.occlusionTexture.index >= 0) ++occlusion_maps;
       const int tex = pbr.baseColorTexture.index;
       if (tex >= 0) {
         if (static_cast<std::size_t>(tex) >= model.textures.size()) {
@@ -337,23 +354,68 @@ struct GltfReader {
     return out;
   }
 
+  // Gives corners [from, end) of the soup (whole triangles) their face's unit normal.
+  void fill_face_normals(std::size_t from) {
+    for (std::size_t t = from / 3; t < soup.triangle_count(); ++t) {
+      const auto* c = &soup.corners[3 * t];
+      const glm::dvec3 a(c[0][0], c[0][1], c[0][2]), b(c[1][0], c[1][1], c[1][2]), d(c[2][0], c[2][1], c[2][2]);
+      const glm::dvec3 n = glm::cross(b - a, d - a);
+      const double length = glm::length(n);
+      const glm::dvec3 unit = length > 0 && std::isfinite(length) ? n / length : glm::dvec3(0, 0, 1);
+      for (int k = 0; k < 3; ++k) soup.normals.push_back({float(unit.x), float(unit.y), float(unit.z)});
+    }
+  }
+
+  // Per-vertex attributes of one primitive besides its positions; each empty where the primitive has none.
+  struct VertexAttributes {
+    std::vector<std::array<float, 2>> uvs;
+    std::vector<std::array<float, 4>> colors;  // linear RGBA
+    std::vector<glm::dvec3> normals;
+  };
+
   void add_triangles(const glm::dmat4& transform, const std::vector<glm::dvec3>& positions,
-                     const std::vector<std::array<float, 2>>& uvs, const std::vector<std::uint32_t>& corners,
-                     int material, const std::string& where) {
+                     const VertexAttributes& attributes, const std::vector<std::uint32_t>& corners, int material,
+                     const std::string& where) {
     for (std::size_t c = 0; c < corners.size(); ++c)
       if (corners[c] >= positions.size())
         throw_bad_input(path, where,
                         "index " + std::to_string(corners[c]) + " out of range (POSITION has " +
                             std::to_string(positions.size()) + " vertices)");
-    // A mix of primitives with and without uvs: corners of those without get (0, 0).
+    const auto& uvs = attributes.uvs;
+    const auto& colors = attributes.colors;
+    const auto& normals = attributes.normals;
+    // A mix of primitives with and without uvs: corners of those without get (0, 0); without colours, white;
+    // without normals, the face normal (what the reference's welding would not change on a flat face).
     const bool keep_uvs = !uvs.empty() || !soup.uvs.empty();
     if (keep_uvs) soup.uvs.resize(soup.corners.size(), {0, 0});
+    const bool keep_colors = !colors.empty() || !soup.colors.empty();
+    if (keep_colors) soup.colors.resize(soup.corners.size(), {1, 1, 1, 1});
+    const bool keep_normals = !normals.empty() || !soup.normals.empty();
+    if (keep_normals && soup.normals.size() < soup.corners.size()) fill_face_normals(soup.normals.size());
+    // Normals go through the inverse transpose of the node's linear part (non-uniform scale keeps them normal).
+    const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(transform)));
     for (const std::uint32_t c : corners) {
       const glm::dvec3 p = glm::dvec3(transform * glm::dvec4(positions[c], 1.0));
       soup.corners.push_back({p.x, p.y, p.z});
       if (keep_uvs) soup.uvs.push_back(uvs.empty() ? std::array<float, 2>{0, 0} : uvs[c]);
+      if (keep_colors) soup.colors.push_back(colors.empty() ? std::array<float, 4>{1, 1, 1, 1} : colors[c]);
+      if (!normals.empty()) {
+        const glm::dvec3 n = normal_matrix * normals[c];
+        const double length = glm::length(n);
+        const glm::dvec3 unit = length > 0 && std::isfinite(length) ? n / length : glm::dvec3(0, 0, 1);
+        soup.normals.push_back({float(unit.x), float(unit.y), float(unit.z)});
+      }
     }
+    if (keep_normals && normals.empty()) fill_face_normals(soup.normals.size());
     for (std::size_t t = 0; t < corners.size() / 3; ++t) soup.material.push_back(material);
+  }
+
+  void check_count(const AccessorView& attribute, const AccessorView& position, const std::string& where,
+                   const char* name) const {
+    if (attribute.count != position.count)
+      throw_bad_input(path, where,
+                      std::string(name) + " has " + std::to_string(attribute.count) + " elements, POSITION " +
+                          std::to_string(position.count));
   }
 
   void read_draco_primitive(const tinygltf::Primitive& primitive, const tinygltf::Value& extension,
@@ -384,8 +446,15 @@ struct GltfReader {
     if (!position || position->num_components() < 3) throw_bad_input(path, here, "no POSITION attribute");
     const bool wants_uv = primitive.attributes.count("TEXCOORD_0") > 0;
     const draco::PointAttribute* texcoord = wants_uv ? attribute("TEXCOORD_0") : nullptr;
+    const draco::PointAttribute* color = primitive.attributes.count("COLOR_0") > 0 ? attribute("COLOR_0") : nullptr;
+    const draco::PointAttribute* normal = primitive.attributes.count("NORMAL") > 0 ? attribute("NORMAL") : nullptr;
+    if (normal && normal->num_components() < 3) normal = nullptr;
+    if (color && color->num_components() < 3) color = nullptr;
     std::vector<glm::dvec3> positions(mesh->num_points());
-    std::vector<std::array<float, 2>> uvs(texcoord ? mesh->num_points() : 0);
+    VertexAttributes vertex;
+    vertex.uvs.resize(texcoord ? mesh->num_points() : 0);
+    vertex.colors.resize(color ? mesh->num_points() : 0);
+    vertex.normals.resize(normal ? mesh->num_points() : 0);
     for (draco::PointIndex p(0); p < mesh->num_points(); ++p) {
       float v[3];
       position->ConvertValue<float>(position->mapped_index(p), 3, v);
@@ -393,14 +462,25 @@ struct GltfReader {
       if (texcoord) {
         float t[2];
         texcoord->ConvertValue<float>(texcoord->mapped_index(p), 2, t);
-        uvs[p.value()] = {t[0], t[1]};
+        vertex.uvs[p.value()] = {t[0], t[1]};
+      }
+      if (color) {  // ConvertValue maps a normalized integer attribute to [0, 1]
+        float c[4] = {1, 1, 1, 1};
+        color->ConvertValue<float>(color->mapped_index(p),
+                                   static_cast<std::int8_t>(std::min<int>(4, color->num_components())), c);
+        vertex.colors[p.value()] = {c[0], c[1], c[2], c[3]};
+      }
+      if (normal) {
+        float n[3];
+        normal->ConvertValue<float>(normal->mapped_index(p), 3, n);
+        vertex.normals[p.value()] = {n[0], n[1], n[2]};
       }
     }
     std::vector<std::uint32_t> corners;
     corners.reserve(mesh->num_faces() * 3);
     for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
       for (int c = 0; c < 3; ++c) corners.push_back(mesh->face(f)[c].value());
-    add_triangles(transform, positions, uvs, corners, material, where);
+    add_triangles(transform, positions, vertex, corners, material, where);
   }
 
   void read_primitive(int mesh_index, int primitive_index, const glm::dmat4& transform) {
@@ -409,8 +489,10 @@ struct GltfReader {
     if (primitive.mode != TINYGLTF_MODE_TRIANGLES && primitive.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
         primitive.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
       ++soup.stats.non_triangle_primitives;
+      ++(primitive.mode == TINYGLTF_MODE_POINTS ? points : lines);
       return;
     }
+    if (!primitive.targets.empty()) ++morphed;
     const int material = material_for(primitive.material);
     auto draco = primitive.extensions.find("KHR_draco_mesh_compression");
     if (draco != primitive.extensions.end()) {
@@ -425,18 +507,40 @@ struct GltfReader {
     std::vector<glm::dvec3> positions(pv.count);
     for (std::size_t i = 0; i < pv.count; ++i)
       positions[i] = {component(pv, i, 0), component(pv, i, 1), component(pv, i, 2)};
-    std::vector<std::array<float, 2>> uvs;
+    VertexAttributes attributes;
     auto uv_attribute = primitive.attributes.find("TEXCOORD_0");
     if (uv_attribute != primitive.attributes.end()) {
       const AccessorView tv = view_of(uv_attribute->second, where + " TEXCOORD_0");
       if (tv.components != 2) throw_bad_input(path, where, "TEXCOORD_0 is not a VEC2");
-      if (tv.count != pv.count)
-        throw_bad_input(
-            path, where,
-            "TEXCOORD_0 has " + std::to_string(tv.count) + " elements, POSITION " + std::to_string(pv.count));
-      uvs.resize(tv.count);
+      check_count(tv, pv, where, "TEXCOORD_0");
+      attributes.uvs.resize(tv.count);
       for (std::size_t i = 0; i < tv.count; ++i)
-        uvs[i] = {static_cast<float>(component(tv, i, 0)), static_cast<float>(component(tv, i, 1))};
+        attributes.uvs[i] = {static_cast<float>(component(tv, i, 0)), static_cast<float>(component(tv, i, 1))};
+    }
+    auto color_attribute = primitive.attributes.find("COLOR_0");
+    if (color_attribute != primitive.attributes.end()) {
+      const AccessorView cv = view_of(color_attribute->second, where + " COLOR_0");
+      const bool type_ok = cv.component_type == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                           ((cv.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                             cv.component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) &&
+                            cv.normalized);
+      if ((cv.components != 3 && cv.components != 4) || !type_ok)
+        throw_bad_input(path, where, "COLOR_0 is not a VEC3 or VEC4 of floats or normalized unsigned bytes or shorts");
+      check_count(cv, pv, where, "COLOR_0");
+      attributes.colors.resize(cv.count);
+      for (std::size_t i = 0; i < cv.count; ++i)
+        for (int c = 0; c < 4; ++c)
+          attributes.colors[i][c] = c < cv.components ? static_cast<float>(component(cv, i, c)) : 1.0f;
+    }
+    auto normal_attribute = primitive.attributes.find("NORMAL");
+    if (normal_attribute != primitive.attributes.end()) {
+      const AccessorView nv = view_of(normal_attribute->second, where + " NORMAL");
+      if (nv.components != 3 || nv.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        throw_bad_input(path, where, "NORMAL is not a float VEC3");
+      check_count(nv, pv, where, "NORMAL");
+      attributes.normals.resize(nv.count);
+      for (std::size_t i = 0; i < nv.count; ++i)
+        attributes.normals[i] = {component(nv, i, 0), component(nv, i, 1), component(nv, i, 2)};
     }
     std::vector<std::uint32_t> indices;
     if (primitive.indices >= 0) {
@@ -448,7 +552,8 @@ struct GltfReader {
       indices.resize(pv.count);
       for (std::size_t i = 0; i < pv.count; ++i) indices[i] = static_cast<std::uint32_t>(i);
     }
-    add_triangles(transform, positions, uvs, triangle_corners(primitive.mode, std::move(indices)), material, where);
+    add_triangles(transform, positions, attributes, triangle_corners(primitive.mode, std::move(indices)), material,
+                  where);
   }
 
   static glm::dmat4 local_transform(const tinygltf::Node& node) {
@@ -471,6 +576,7 @@ struct GltfReader {
                       "is its own ancestor (a cycle in the node hierarchy)");
     const auto& node = model.nodes[node_index];
     const glm::dmat4 transform = parent * local_transform(node);
+    if (node.mesh >= 0 && node.skin >= 0) ++skinned_nodes;
     if (node.mesh >= 0) {
       if (static_cast<std::size_t>(node.mesh) >= model.meshes.size())
         throw_bad_input(path, "node " + std::to_string(node_index),
@@ -481,6 +587,47 @@ struct GltfReader {
     stack.push_back(node_index);
     for (const int child : node.children) visit(child, transform, stack);
     stack.pop_back();
+  }
+
+  // One warning per kind of content the soup does not carry (issue 24: never silence).
+  void warn_not_carried() {
+    const std::string file = path.string() + ": ";
+    auto count = [](std::uint64_t n, const char* one, const char* many) {
+      return std::to_string(n) + " " + (n == 1 ? one : many);
+    };
+    if (points > 0)
+      soup.warnings.push_back(file + count(points, "point primitive", "point primitives") +
+                              " skipped (only triangles are voxelized)");
+    if (lines > 0)
+      soup.warnings.push_back(file + count(lines, "line primitive", "line primitives") +
+                              " skipped (only triangles are voxelized)");
+    if (normal_maps > 0)
+      soup.warnings.push_back(file + count(normal_maps, "material has a normal map", "materials have normal maps") +
+                              ", not carried: the voxel normals are the geometry's");
+    if (occlusion_maps > 0)
+      soup.warnings.push_back(file +
+                              count(occlusion_maps, "material has an occlusion map", "materials have occlusion maps") +
+                              ", not carried");
+    if (blended > 0)
+      soup.warnings.push_back(file + count(blended, "material is", "materials are") +
+                              " alphaMode BLEND: voxels are opaque, so it is cut out as MASK at alpha 0.5");
+    if (skinned_nodes > 0 || !model.skins.empty())
+      soup.warnings.push_back(file + count(model.skins.size(), "skin", "skins") + " (" +
+                              count(skinned_nodes, "skinned mesh node", "skinned mesh nodes") +
+                              ") not carried: the bind pose is voxelized");
+    if (morphed > 0)
+      soup.warnings.push_back(file + count(morphed, "primitive has", "primitives have") +
+                              " morph targets, not carried: the base shape is voxelized");
+    // Extensions this importer reads; any other one the file uses is named.
+    static const std::set<std::string> known = {"KHR_draco_mesh_compression"};
+    std::vector<std::string> unknown;
+    for (const std::string& name : model.extensionsUsed)
+      if (!known.count(name)) unknown.push_back(name);
+    if (!unknown.empty()) {
+      std::string names;
+      for (const auto& name : unknown) names += (names.empty() ? "" : ", ") + name;
+      soup.warnings.push_back(file + count(unknown.size(), "extension", "extensions") + " not carried: " + names);
+    }
   }
 
   void read_scene() {
@@ -500,9 +647,7 @@ struct GltfReader {
     }
     std::vector<int> stack;
     for (const int root : roots) visit(root, glm::dmat4(1.0), stack);
-    if (soup.stats.non_triangle_primitives > 0)
-      soup.warnings.push_back(path.string() + ": " + std::to_string(soup.stats.non_triangle_primitives) +
-                              " point or line primitives skipped (only triangles are voxelized)");
+    warn_not_carried();
   }
 };
 

@@ -1,5 +1,7 @@
 // OBJ, PLY, STL and OFF through OpenMesh's readers. An importer wrapper sees every face as the reader
 // delivers it, so an index out of range becomes an error naming the face instead of OpenMesh's silent skip.
+// Vertex colours: OBJ's through OpenMesh, PLY's from the walk ply_check makes anyway (OpenMesh keeps 8 bits and
+// reads ushort colours modulo 256).
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
@@ -144,8 +146,16 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
           ++degenerate_;
           return OpenMesh::FaceHandle();
         }
-    return ImporterT<Mesh>::add_face(indices);
+    // A non-manifold face gets new vertices (ImporterT copies the point and nothing else): remember whose.
+    const std::size_t before = mesh_.n_vertices();
+    const OpenMesh::FaceHandle face_handle = ImporterT<Mesh>::add_face(indices);
+    for (std::size_t k = 0; before + k < mesh_.n_vertices() && k < indices.size(); ++k)
+      copy_of_.push_back({static_cast<int>(before + k), indices[k].idx()});
+    return face_handle;
   }
+
+  // (new vertex, the file's vertex it copies), in order of creation.
+  const std::vector<std::pair<int, int>>& copies() const { return copy_of_; }
 
   const std::optional<std::string>& bad_index() const { return bad_index_; }
   std::uintmax_t file_bytes() const { return file_bytes_; }
@@ -160,6 +170,7 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
   std::uint64_t vertices_seen_ = 0;
   bool too_many_ = false;
   std::optional<std::string> bad_index_;
+  std::vector<std::pair<int, int>> copy_of_;
 
   void count_vertex() {
     if (++vertices_seen_ > file_bytes_) {
@@ -342,16 +353,18 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   mesh.request_vertex_texcoords2D();
   mesh.request_face_texture_index();
   mesh.request_face_colors();
-  OpenMesh::IO::Options read_options =
-      OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceColor;
+  mesh.request_vertex_colors();
+  OpenMesh::IO::Options read_options = OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord |
+                                       OpenMesh::IO::Options::FaceColor | OpenMesh::IO::Options::VertexColor;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   std::error_code size_error;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   if (extension == ".off" && !size_error)
     if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
+  std::vector<std::array<float, 4>> ply_colours;  // per file vertex, linear RGBA, or empty
   if (extension == ".ply")
-    if (auto problem = ply_problem(path)) throw_bad_input(path, problem->where, problem->what);
+    if (auto problem = ply_problem(path, &ply_colours)) throw_bad_input(path, problem->where, problem->what);
   if (extension == ".obj")
     if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
   CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
@@ -379,6 +392,36 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   const bool halfedge_uv = read_options.face_has_texcoord();
   const bool vertex_uv = !halfedge_uv && read_options.vertex_has_texcoord();
   const bool face_color = read_options.face_has_color();
+
+  // Vertex colours by vertex handle (a copied non-manifold vertex takes its original's), linear RGBA.
+  std::vector<std::array<float, 4>> vertex_colours;
+  if (!ply_colours.empty()) {
+    vertex_colours = std::move(ply_colours);
+  } else if (extension == ".obj" && read_options.vertex_has_color()) {
+    // OBJ's `v x y z r g b` as OpenMesh read them (floats); colours above 1 mean a file written in 0..255.
+    float most = 0;
+    for (const auto vh : mesh.vertices())
+      for (int c = 0; c < 3; ++c) most = std::max(most, mesh.color(vh)[c]);
+    const bool bytes = most > 1.0f;
+    if (bytes) soup.warnings.push_back(path.string() + ": vertex colours above 1: read as 0..255 sRGB");
+    auto decode = [bytes](float c) {
+      if (!bytes) return std::clamp(c, 0.0f, 1.0f);
+      const float unit = std::clamp(c / 255.0f, 0.0f, 1.0f);
+      return unit <= 0.04045f ? unit / 12.92f : std::pow((unit + 0.055f) / 1.055f, 2.4f);
+    };
+    for (const auto vh : mesh.vertices()) {
+      const auto c = mesh.color(vh);
+      vertex_colours.push_back({decode(c[0]), decode(c[1]), decode(c[2]), 1.0f});
+    }
+  }
+  if (!vertex_colours.empty()) {
+    // OpenMesh numbers the file's vertices first, in order; copies follow (CheckingImporter::copies).
+    vertex_colours.resize(std::max(vertex_colours.size(), mesh.n_vertices()), {1, 1, 1, 1});
+    for (const auto& [copy, original] : importer.copies())
+      if (original >= 0 && static_cast<std::size_t>(original) < vertex_colours.size() &&
+          static_cast<std::size_t>(copy) < vertex_colours.size())
+        vertex_colours[copy] = vertex_colours[original];
+  }
 
   // OBJ map_Kd names, by OpenMesh's texture index.
   std::map<int, std::string> texture_names;
@@ -426,8 +469,10 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   };
 
   const bool with_uv = halfedge_uv || vertex_uv;
+  const bool with_colour = !vertex_colours.empty();
   soup.corners.reserve(mesh.n_faces() * 3);
   if (with_uv) soup.uvs.reserve(mesh.n_faces() * 3);
+  if (with_colour) soup.colors.reserve(mesh.n_faces() * 3);
   for (const auto fh : mesh.faces()) {
     std::vector<OpenMesh::HalfedgeHandle> ring;
     for (const auto heh : mesh.fh_range(fh)) ring.push_back(heh);
@@ -441,6 +486,7 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
         const auto t = halfedge_uv ? mesh.texcoord2D(heh) : mesh.texcoord2D(vh);
         soup.uvs.push_back({t[0], 1.0f - t[1]});  // OBJ/PLY v points up; the soup's v points down
       }
+      if (with_colour) soup.colors.push_back(vertex_colours[static_cast<std::size_t>(vh.idx())]);
     };
     for (std::size_t i = 1; i + 1 < ring.size(); ++i) {  // fan around the first corner
       corner(ring[0]);

@@ -1,6 +1,14 @@
 // Mesh import for the voxelize stage: reads OBJ, PLY, STL, OFF (OpenMesh) and glTF 2.0 / GLB (tinygltf,
-// KHR_draco_mesh_compression through Draco) into one flat triangle soup with per-corner texture coordinates,
-// per-triangle material ids and the materials' base colour (factor and texture, decoded by OpenImageIO).
+// KHR_draco_mesh_compression through Draco) into one flat triangle soup with per-corner texture coordinates and
+// vertex colours, per-triangle material ids and the materials' base colour (factor and texture, decoded by
+// OpenImageIO) and alpha mode.
+//
+// Colour is what glTF 2.0 (3.9.2) defines: base colour = baseColorFactor * texture * COLOR_0, all linear, RGBA.
+// Vertex colours come from glTF COLOR_0 (float, normalized ubyte or ushort; VEC3 or VEC4: linear, as glTF says),
+// PLY red/green/blue[/alpha] (uchar or ushort: sRGB-encoded like an 8- or 16-bit image, decoded here; float or
+// double: linear, like a float image) and OBJ `v x y z r g b` (0..1: linear, like Kd; a file whose colours exceed
+// 1 is taken as 0..255 sRGB). What the soup cannot carry (normal and occlusion maps, unknown glTF extensions,
+// skins, morph targets, points and lines) is reported, one line per kind, in `warnings`.
 //
 // Safe on untrusted input in the sense that every malformed element (an index out of range, an accessor
 // past the end of its buffer, a file that does not parse) throws vxp::Error(bad_input) naming the file and
@@ -25,11 +33,18 @@ struct Texture {
   std::string source;  // file name or "<glTF image N>", for messages
   int width = 0;
   int height = 0;
-  std::vector<float> rgb;  // width * height * 3, linear
+  std::vector<float> rgb;    // width * height * 3, linear
+  std::vector<float> alpha;  // width * height (the image's alpha channel, not decoded), or empty: opaque
 
   // Bilinear sample at uv (glTF convention, v down), wrapping each axis as given.
   std::array<float, 3> sample_bilinear(float u, float v, TextureWrap wrap_s, TextureWrap wrap_t) const;
+  // The same of the alpha channel (1 where the image has none).
+  float sample_alpha(float u, float v, TextureWrap wrap_s, TextureWrap wrap_t) const;
 };
+
+// glTF alphaMode. The voxels are opaque: MASK keeps only the parts of a triangle whose alpha reaches the cutoff;
+// BLEND is imported as MASK at 0.5 (with a warning).
+enum class AlphaMode { opaque, mask };
 
 struct Material {
   std::string name;
@@ -37,6 +52,9 @@ struct Material {
   int texture = -1;                                 // index into TriangleSoup::textures, or -1
   TextureWrap wrap_s = TextureWrap::repeat;
   TextureWrap wrap_t = TextureWrap::repeat;
+  float base_alpha = 1.0f;  // baseColorFactor[3]
+  AlphaMode alpha_mode = AlphaMode::opaque;
+  float alpha_cutoff = 0.5f;  // glTF alphaCutoff (MASK): a point is opaque where alpha >= alpha_cutoff
 };
 
 // What the importer dropped or replaced, so the caller can say so (each is also a line in `warnings`).
@@ -51,6 +69,8 @@ struct ImportStats {
 struct TriangleSoup {
   std::vector<std::array<double, 3>> corners;  // 3 per triangle
   std::vector<std::array<float, 2>> uvs;       // 3 per triangle (glTF convention, v down), or empty
+  std::vector<std::array<float, 4>> colors;    // 3 per triangle, linear RGBA vertex colour, or empty (white)
+  std::vector<std::array<float, 3>> normals;   // 3 per triangle, the file's unit normals, or empty (none given)
   std::vector<std::int32_t> material;          // per triangle, index into materials
   std::vector<Material> materials;             // at least one
   std::vector<Texture> textures;
@@ -59,6 +79,8 @@ struct TriangleSoup {
 
   std::size_t triangle_count() const { return corners.size() / 3; }
   bool has_uvs() const { return !uvs.empty(); }
+  bool has_colors() const { return !colors.empty(); }
+  bool has_normals() const { return !normals.empty(); }
 };
 
 struct ImportOptions {

@@ -1,9 +1,11 @@
 #include "tools/mesh_import/ply_check.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -32,6 +34,40 @@ struct Header {
 };
 
 bool is_float_type(const std::string& t) { return t == "float" || t == "double" || t == "float32" || t == "float64"; }
+
+// Which channel of a vertex colour a property is (0..3), or -1.
+int colour_channel(const std::string& name) {
+  static const char* names[4][2] = {
+      {"red", "diffuse_red"}, {"green", "diffuse_green"}, {"blue", "diffuse_blue"}, {"alpha", "diffuse_alpha"}};
+  for (int c = 0; c < 4; ++c)
+    if (name == names[c][0] || name == names[c][1]) return c;
+  return -1;
+}
+
+float srgb_to_linear(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
+// A colour value of `type` as a [0, 1] channel (see ply_check.h).
+float colour_value(const std::string& type, double value, int channel) {
+  double unit = value;
+  if (!is_float_type(type)) unit = value / (type == "ushort" || type == "uint16" ? 65535.0 : 255.0);
+  if (channel == 3 || is_float_type(type)) return static_cast<float>(std::clamp(unit, 0.0, 1.0));
+  return srgb_to_linear(unit);
+}
+
+// The colour channels of a vertex element, by property index (-1 where not a colour); false without r, g and b.
+bool colour_layout(const Element& element, std::vector<int>& channel) {
+  channel.clear();
+  int seen = 0;
+  for (const Property& p : element.properties) {
+    const int c = p.list ? -1 : colour_channel(p.name);
+    channel.push_back(c);
+    if (c >= 0 && c < 3) seen |= 1 << c;
+  }
+  return seen == 7;
+}
 
 std::size_t type_bytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -158,7 +194,8 @@ bool is_integer_token(const std::string& t, bool sign_allowed) {
 // value must be a number of its property's kind, so that every extraction takes the whole token: "-1.000000" read
 // as a corner count is 4294967295 corners, and OpenMesh pushed that many before the importer saw the face
 // (std::bad_alloc, found by fuzz_mesh_openmesh). A count must also fit in the bytes that follow it.
-std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const Header& header) {
+std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const Header& header,
+                                              std::vector<std::array<float, 4>>* colours) {
   std::size_t at = header.ascii_body;
   auto next_token = [&](std::string& token, std::size_t& token_at) {
     while (at < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[at]))) ++at;
@@ -169,10 +206,14 @@ std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const He
   };
   std::string token;
   std::size_t token_at = 0;
+  std::vector<int> channel;
   for (const Element& element : header.elements) {
+    const bool with_colour = colours && element.name == "vertex" && colour_layout(element, channel);
+    if (with_colour) colours->assign(element.count, {1, 1, 1, 1});
     for (std::uint64_t i = 0; i < element.count && !element.properties.empty(); ++i) {
       const std::string where = element.name + " " + std::to_string(i);
-      for (const Property& p : element.properties) {
+      for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
+        const Property& p = element.properties[pi];
         const std::string what = p.list ? "its corner count" : "property '" + p.name + "' (" + p.type + ")";
         if (!next_token(token, token_at)) return FileProblem{where, "expected " + what + ", found the end of the file"};
         if (!p.list) {
@@ -181,6 +222,8 @@ std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const He
             return FileProblem{where, "expected " + what +
                                           (is_float_type(p.type) ? ", a number a float holds" : ", an integer") +
                                           ", found " + quoted(token)};
+          if (with_colour && channel[pi] >= 0)
+            (*colours)[i][channel[pi]] = colour_value(p.type, std::strtod(token.c_str(), nullptr), channel[pi]);
           continue;
         }
         if (!is_integer_token(token, false))
@@ -204,10 +247,30 @@ std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const He
   return std::nullopt;
 }
 
+// One binary value of `type` at `p` (the bytes are there: the caller checked the element's size).
+double binary_value(const char* p, const std::string& type, bool big_endian) {
+  const std::size_t n = type_bytes(type);
+  unsigned char b[8];
+  for (std::size_t k = 0; k < n; ++k) b[k] = static_cast<unsigned char>(p[big_endian ? n - 1 - k : k]);
+  auto as = [&](auto value) {  // little-endian bytes (this machine's order: x86-64, aarch64) into `value`
+    std::memcpy(&value, b, sizeof value);
+    return static_cast<double>(value);
+  };
+  if (type == "char" || type == "int8") return as(std::int8_t{});
+  if (type == "uchar" || type == "uint8") return as(std::uint8_t{});
+  if (type == "short" || type == "int16") return as(std::int16_t{});
+  if (type == "ushort" || type == "uint16") return as(std::uint16_t{});
+  if (type == "int" || type == "int32") return as(std::int32_t{});
+  if (type == "uint" || type == "uint32") return as(std::uint32_t{});
+  if (type == "float" || type == "float32") return as(float{});
+  return as(double{});
+}
+
 // The body of a binary file: fixed-size vertices (and other elements before the faces) against the bytes left,
 // then each face's corner count, read in the file's byte order as OpenMesh's readInteger does, against the bytes
 // after it.
-std::optional<FileProblem> binary_body_problem(const std::string& bytes, const Header& header) {
+std::optional<FileProblem> binary_body_problem(const std::string& bytes, const Header& header,
+                                               std::vector<std::array<float, 4>>* colours) {
   const bool big_endian = header.format == "binary_big_endian";
   std::size_t at = std::min(header.binary_body, bytes.size());
   auto read_count = [&](const std::string& type, std::uint64_t& value) {
@@ -235,6 +298,20 @@ std::optional<FileProblem> binary_body_problem(const std::string& bytes, const H
         return FileProblem{element.name, "the header claims " + std::to_string(element.count) + " of " +
                                              std::to_string(size) + " bytes each; the " + std::to_string(left) +
                                              " bytes left hold at most " + std::to_string(left / size)};
+      std::vector<int> channel;
+      if (colours && element.name == "vertex" && colour_layout(element, channel)) {
+        colours->assign(element.count, {1, 1, 1, 1});
+        for (std::uint64_t i = 0; i < element.count; ++i) {
+          std::size_t offset = at + i * size;
+          for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
+            const Property& p = element.properties[pi];
+            if (channel[pi] >= 0)
+              (*colours)[i][channel[pi]] =
+                  colour_value(p.type, binary_value(bytes.data() + offset, p.type, big_endian), channel[pi]);
+            offset += type_bytes(p.type);
+          }
+        }
+      }
       at += element.count * size;
       continue;
     }
@@ -266,7 +343,7 @@ std::optional<FileProblem> binary_body_problem(const std::string& bytes, const H
 
 }  // namespace
 
-std::optional<FileProblem> ply_problem(const std::filesystem::path& path) {
+std::optional<FileProblem> ply_problem(const std::filesystem::path& path, std::vector<std::array<float, 4>>* colours) {
   const std::string bytes = file_contents(path);
   // OpenMesh reads a file whose first line is "ply" or "PLY" after trimming white space (std::isspace) from both
   // ends; anything else it refuses itself. Trimmed only of " \t" here, "\rply" was left to OpenMesh, whose header
@@ -277,7 +354,8 @@ std::optional<FileProblem> ply_problem(const std::filesystem::path& path) {
   if (lead == std::string::npos || (first.substr(lead) != "ply" && first.substr(lead) != "PLY")) return std::nullopt;
   Header header;
   if (auto problem = read_header(bytes, header)) return FileProblem{"header", *problem};
-  return header.format == "ascii" ? ascii_body_problem(bytes, header) : binary_body_problem(bytes, header);
+  return header.format == "ascii" ? ascii_body_problem(bytes, header, colours)
+                                  : binary_body_problem(bytes, header, colours);
 }
 
 }  // namespace vxp::detail

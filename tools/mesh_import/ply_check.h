@@ -4,15 +4,22 @@
 // (about as long as OpenMesh's own parse).
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tools/mesh_import/file_problem.h"
 
 namespace vxp::detail {
 
 // Nothing for a PLY file OpenMesh reads as the file means it (or a file that is not PLY: OpenMesh refuses it).
-std::optional<FileProblem> ply_problem(const std::filesystem::path& path);
+// With `colours`, also the vertex colours, read on the same walk (OpenMesh 9 keeps 8 bits of a colour and reads
+// a ushort colour modulo 256): one linear RGBA per vertex in file order where the vertex element has red, green
+// and blue, else none. uchar and ushort values (and other integer types, taken as 0..255) are sRGB-encoded and
+// decoded here; float and double values are linear. Alpha is linear, 1 where the file has none.
+std::optional<FileProblem> ply_problem(const std::filesystem::path& path,
+                                       std::vector<std::array<float, 4>>* colours = nullptr);
 
 }  // namespace vxp::detail

@@ -1,4 +1,5 @@
-// Base-colour textures: decoded by OpenImageIO into linear RGB floats, sampled bilinearly with glTF wrap modes.
+// Base-colour textures: decoded by OpenImageIO into linear RGB floats (and the alpha channel, where there is one),
+// sampled bilinearly with glTF wrap modes.
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -6,6 +7,7 @@
 #include <cmath>
 
 #include "tools/mesh_import/mesh_import.h"
+#include "tools/mesh_import/texture_footprint.h"
 #include "vxp/formats/error.h"
 
 namespace vxp {
@@ -52,27 +54,14 @@ Texture read_with(OIIO::ImageInput* input, const std::string& source) {
       texture.rgb[p * 3 + c] = value;
     }
   }
+  // Alpha is linear coverage in any image (glTF: "the alpha channel is linear"); OIIO names its channel.
+  if (spec.alpha_channel >= 0 && spec.alpha_channel < channels) {
+    texture.alpha.resize(static_cast<std::size_t>(spec.width) * spec.height);
+    for (std::size_t p = 0; p < texture.alpha.size(); ++p)
+      texture.alpha[p] = std::clamp(pixels[p * channels + spec.alpha_channel], 0.0f, 1.0f);
+  }
   input->close();
   return texture;
-}
-
-// Texel index along one axis for a (possibly out of range) integer texel coordinate.
-int wrap_index(int i, int size, TextureWrap wrap) {
-  switch (wrap) {
-    case TextureWrap::clamp_to_edge:
-      return std::clamp(i, 0, size - 1);
-    case TextureWrap::mirrored_repeat: {
-      const int period = 2 * size;
-      int m = i % period;
-      if (m < 0) m += period;
-      return m < size ? m : period - 1 - m;
-    }
-    case TextureWrap::repeat:
-    default: {
-      int m = i % size;
-      return m < 0 ? m + size : m;
-    }
-  }
 }
 
 }  // namespace
@@ -90,30 +79,13 @@ Texture decode_texture(const void* data, std::size_t size, const std::string& fo
 
 std::array<float, 3> Texture::sample_bilinear(float u, float v, TextureWrap wrap_s, TextureWrap wrap_t) const {
   if (width <= 0 || height <= 0 || !std::isfinite(u) || !std::isfinite(v)) return {1, 1, 1};
-  // Texel centres sit at half-integer texel coordinates.
-  const double x = static_cast<double>(u) * width - 0.5;
-  const double y = static_cast<double>(v) * height - 0.5;
-  const double fx = std::floor(x), fy = std::floor(y);
-  const float ax = static_cast<float>(x - fx), ay = static_cast<float>(y - fy);
-  // Coordinates far outside [0, 1] would overflow int; fold them into a few periods first (exact for repeat
-  // and mirrored repeat, whose periods divide 2 * size; clamp does not care).
-  auto to_int = [](double f, int size) {
-    const double period = 2.0 * size;
-    const double folded = f - period * std::floor(f / period);
-    return static_cast<int>(folded);
-  };
-  const int x0 =
-      wrap_s == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fx, -1.0, double(width))) : to_int(fx, width);
-  const int y0 = wrap_t == TextureWrap::clamp_to_edge ? static_cast<int>(std::clamp(fy, -1.0, double(height)))
-                                                      : to_int(fy, height);
-  const int xs[2] = {wrap_index(x0, width, wrap_s), wrap_index(x0 + 1, width, wrap_s)};
-  const int ys[2] = {wrap_index(y0, height, wrap_t), wrap_index(y0 + 1, height, wrap_t)};
+  const detail::Footprint f = detail::footprint(width, height, u, v, wrap_s, wrap_t);
   std::array<float, 3> result{};
   for (int c = 0; c < 3; ++c) {
-    auto texel = [&](int yi, int xi) { return rgb[(static_cast<std::size_t>(ys[yi]) * width + xs[xi]) * 3 + c]; };
-    const float top = texel(0, 0) * (1 - ax) + texel(0, 1) * ax;
-    const float bottom = texel(1, 0) * (1 - ax) + texel(1, 1) * ax;
-    result[c] = top * (1 - ay) + bottom * ay;
+    auto texel = [&](int k) { return rgb[f.texel[k] * 3 + c]; };
+    const float top = texel(0) * (1 - f.ax) + texel(1) * f.ax;
+    const float bottom = texel(2) * (1 - f.ax) + texel(3) * f.ax;
+    result[c] = top * (1 - f.ay) + bottom * f.ay;
   }
   return result;
 }

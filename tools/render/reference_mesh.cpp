@@ -20,6 +20,8 @@ MeshData reference_mesh_of(const TriangleSoup& soup) {
             uv[0], uv[1], material.wrap_s, material.wrap_t);
         for (int c = 0; c < 3; ++c) colour[c] *= texel[c];
       }
+      if (soup.has_colors())  // glTF: base colour = factor x texture x COLOR_0, as the voxelizer takes it
+        for (int c = 0; c < 3; ++c) colour[c] *= soup.colors[3 * t + k][c];
       mesh.colours[3 * t + k] = colour;
     }
   }

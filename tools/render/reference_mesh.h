@@ -1,6 +1,6 @@
 // The `mesh` mode's reference: the source triangles of a package, read with the importer the voxelizer uses
 // (so both see the same triangles, node transforms and colours), coloured per corner by the material's base
-// colour and texture as the voxelizer samples them.
+// colour, texture and vertex colour as the voxelizer samples them.
 #pragma once
 
 #include <filesystem>

@@ -72,6 +72,21 @@ struct Scratch {
   std::vector<std::uint64_t> used;  // a bit per cell
 };
 
+// Barycentric coordinates (of corners 1 and 2) of a point in the triangle's plane.
+glm::dvec2 barycentric(const PreparedTriangle& p, const glm::dvec3& x) {
+  const glm::dvec3 e1 = p.v[1] - p.v[0], e2 = p.v[2] - p.v[0], d = x - p.v[0];
+  const double d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
+  const double inv = 1.0 / (d00 * d11 - d01 * d01);
+  const double d20 = glm::dot(d, e1), d21 = glm::dot(d, e2);
+  return {(d11 * d20 - d01 * d21) * inv, (d00 * d21 - d01 * d20) * inv};
+}
+
+template <typename T>
+T interpolate(const T* corner, const glm::dvec2& b) {
+  return static_cast<float>(1.0 - b.x - b.y) * corner[0] + static_cast<float>(b.x) * corner[1] +
+         static_cast<float>(b.y) * corner[2];
+}
+
 UniformAttributes uniformity_of(const TriangleSoup& soup) {
   UniformAttributes u;
   u.uv = !soup.has_uvs();
@@ -81,6 +96,7 @@ UniformAttributes uniformity_of(const TriangleSoup& soup) {
   if (soup.material.empty() && !used.empty()) used[0] = true;
   int first = -1;
   u.material = u.albedo = true;
+  if (soup.has_colors()) u.albedo = false;
   for (std::size_t m = 0; m < used.size(); ++m) {
     if (!used[m]) continue;
     const Material& material = soup.materials[m];
@@ -161,6 +177,7 @@ struct SurfaceVoxelizer::Impl {
   bool has_uvs = false;
   bool needs_uv = false;      // uv is not uniform
   bool needs_colour = false;  // albedo is not uniform
+  bool has_colors = false;    // the soup has vertex colours
   std::atomic<std::uint64_t> pairs_done{0}, voxels{0}, thin_sheets{0};
   tbb::enumerable_thread_specific<Scratch> scratch;
 
@@ -275,6 +292,7 @@ SurfaceVoxelizer::SurfaceVoxelizer(const TriangleSoup& soup, const VoxelizeOptio
   im.has_uvs = soup.has_uvs();
   im.needs_uv = !uniform_.uv;
   im.needs_colour = !uniform_.albedo;
+  im.has_colors = soup.has_colors();
 }
 
 SurfaceVoxelizer::~SurfaceVoxelizer() { delete impl_; }
@@ -301,8 +319,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
 
   // One part of a triangle in a cell: `area` in voxel^2, `centroid` in voxel coordinates.
   auto accumulate = [&](const PreparedTriangle& p, std::uint32_t triangle, const glm::ivec3& voxel, double area,
-                        const glm::dvec3& centroid, const glm::vec2* uv, const Material& material,
-                        const Texture* texture) {
+                        const glm::dvec3& centroid, const glm::vec2* uv, const glm::vec4* colors,
+                        const Material& material, const Texture* texture) {
     const glm::ivec3 local = voxel - tile_lo;
     const std::uint32_t index = kSpread[local.x] | kSpread[local.y] << 1 | kSpread[local.z] << 2;
     Accumulator& acc = scratch.cells[index];
@@ -318,22 +336,17 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
     acc.weight += weight;
     acc.centroid += weight * glm::vec3(centroid - glm::dvec3(voxel));
     glm::vec2 part_uv(0.0f);
-    if (im.needs_uv || texture) {
-      // Barycentric coordinates of the part's centroid.
-      const glm::dvec3 e1 = p.v[1] - p.v[0], e2 = p.v[2] - p.v[0], d = centroid - p.v[0];
-      const double d00 = glm::dot(e1, e1), d01 = glm::dot(e1, e2), d11 = glm::dot(e2, e2);
-      const double inv = 1.0 / (d00 * d11 - d01 * d01);
-      const double d20 = glm::dot(d, e1), d21 = glm::dot(d, e2);
-      const double bv = (d11 * d20 - d01 * d21) * inv, bw = (d00 * d21 - d01 * d20) * inv;
-      part_uv =
-          static_cast<float>(1.0 - bv - bw) * uv[0] + static_cast<float>(bv) * uv[1] + static_cast<float>(bw) * uv[2];
-    }
+    const bool vertex_colour = im.needs_colour && colors;
+    glm::dvec2 b(0.0);
+    if (im.needs_uv || texture || vertex_colour) b = barycentric(p, centroid);  // of the part's centroid
+    if (im.needs_uv || texture) part_uv = interpolate(uv, b);
     if (im.needs_colour) {
       glm::vec3 color(material.base_color_factor[0], material.base_color_factor[1], material.base_color_factor[2]);
       if (texture) {
         const auto sample = texture->sample_bilinear(part_uv.x, part_uv.y, material.wrap_s, material.wrap_t);
         color *= glm::vec3(sample[0], sample[1], sample[2]);
       }
+      if (vertex_colour) color *= glm::vec3(interpolate(colors, b));
       acc.color += weight * color;
     }
     if (a > acc.best_area) {
@@ -354,6 +367,35 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
     glm::vec2 uv[3] = {glm::vec2(0.0f), glm::vec2(0.0f), glm::vec2(0.0f)};
     if (im.has_uvs)
       for (int k = 0; k < 3; ++k) uv[k] = {soup.uvs[3 * p.source + k][0], soup.uvs[3 * p.source + k][1]};
+    glm::vec4 colors[3];
+    if (im.has_colors)
+      for (int k = 0; k < 3; ++k) {
+        const auto& c = soup.colors[3 * p.source + k];
+        colors[k] = {c[0], c[1], c[2], c[3]};
+      }
+    const glm::vec4* corner_colors = im.has_colors ? colors : nullptr;
+    // MASK: a part counts only if it is opaque somewhere (voxelize.h): alpha at its centroid or a vertex.
+    const bool masked = material.alpha_mode == AlphaMode::mask;
+    const Texture* alpha_texture = masked && material.texture >= 0 && !soup.textures[material.texture].alpha.empty()
+                                       ? &soup.textures[material.texture]
+                                       : nullptr;
+    auto opaque_at = [&](const glm::dvec3& x) {
+      const glm::dvec2 b = barycentric(p, x);
+      float alpha = material.base_alpha;
+      if (alpha_texture) {
+        const glm::vec2 at = interpolate(uv, b);
+        alpha *= alpha_texture->sample_alpha(at.x, at.y, material.wrap_s, material.wrap_t);
+      }
+      if (corner_colors) alpha *= interpolate(corner_colors, b).w;
+      return alpha >= material.alpha_cutoff;
+    };
+    auto opaque_part = [&](const Polygon& part, const glm::dvec3& centroid, const glm::dvec3& offset) {
+      if (!masked) return true;
+      if (opaque_at(centroid)) return true;
+      for (int i = 0; i < part.n; ++i)
+        if (opaque_at(part.v[i] + offset)) return true;
+      return false;
+    };
     std::optional<TriangleAxes> axes;  // built on the first piece too small to prove its cell met
     auto meets = [&](const glm::ivec3& voxel) {
       if (!axes) axes.emplace(p.v[0], p.v[1], p.v[2]);
@@ -394,7 +436,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
             glm::dvec3 centroid;
             area_and_centroid(part, n, area, centroid);
             if (part.n == 0) centroid = glm::clamp(p.v[0] - corner, 0.0, 1.0);
-            accumulate(p, triangle, voxel, area, centroid + corner, uv, material, texture);
+            if (!opaque_part(part, centroid + corner, corner)) continue;
+            accumulate(p, triangle, voxel, area, centroid + corner, uv, corner_colors, material, texture);
           }
         }
       continue;
@@ -457,7 +500,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
               } else if (piece->n == 0) {
                 centroid = glm::clamp(p.v[0], glm::dvec3(voxel), glm::dvec3(voxel) + 1.0);  // met by the test alone
               }
-              accumulate(p, triangle, voxel, area, centroid, uv, material, texture);
+              if (opaque_part(*piece, centroid, glm::dvec3(0.0)))
+                accumulate(p, triangle, voxel, area, centroid, uv, corner_colors, material, texture);
               if (c < c1) rest_w = cells.apply(rest_w, w, c + 1, false);
             }
           }

@@ -16,16 +16,19 @@
 // - uv: the texture coordinates at the centroid of the largest part (never averaged: that would mix uv charts
 //   across seams). glTF convention, v down.
 // - albedo: the area-weighted mean, in linear RGB, of (material factor x texture sampled bilinearly at the uv of
-//   each part's centroid).
+//   each part's centroid x the vertex colour interpolated there), glTF's base colour.
+// A material with alpha mode MASK keeps only the parts that are opaque somewhere: alpha (factor x texture x vertex
+// colour) at or above the cutoff at the part's centroid or at one of its vertices; a voxel is set only where such
+// a part touches it, and only those parts give it attributes.
 // - material: the material of the largest part.
 // - centroid (where the surface lies in the cell, for sub-voxel accuracy): the area-weighted centroid of the
 //   parts (zero area: the mean of their centroids), relative to the cell's centre, in voxels.
 // Ties between parts are broken by triangle order, so the result is deterministic.
 //
 // An attribute that is the same on every voxel (uv of a mesh without texture coordinates; albedo of untextured
-// meshes whose materials share one colour; material of a one-material mesh) is stored as that grid's background
-// value, with no active voxels and grid metadata vxp_uniform = true: a reader's getValue(ijk) returns it at
-// every voxel. Dense OpenVDB leaves cost ~100 bytes per surface voxel per Vec3 grid, so this is what keeps the
+// meshes without vertex colours whose materials share one colour; material of a one-material mesh) is stored as that
+// grid's background value, with no active voxels and grid metadata vxp_uniform = true: a reader's getValue(ijk) returns
+// it at every voxel. Dense OpenVDB leaves cost ~100 bytes per surface voxel per Vec3 grid, so this is what keeps the
 // Stanford Bunny at level 12 (57 M voxels) within 8 GiB.
 //
 // Triangles with a non-finite corner, and triangles of exactly zero area, are skipped and counted.

@@ -325,12 +325,19 @@ std::optional<FileProblem> off_problem(const std::filesystem::path& path, std::u
 // whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
 // corner of a face line must start with its vertex index. OpenMesh trims a line before it reads the keyword, so a
 // face line may start with white space (" f /1/4 6//4 2//4" aborted it too: found by fuzz_mesh_openmesh, issue 25).
-// Returns the first offending line, or nothing.
-std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
+// Returns the first offending line, or nothing. Counts the line (l) and point (p) statements on the way: OpenMesh
+// skips them silently.
+std::optional<std::string> obj_face_problem(const std::filesystem::path& path, std::uint64_t& lines,
+                                            std::uint64_t& points) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (std::uint64_t number = 1; std::getline(in, line); ++number) {
     const std::size_t start = line.find_first_not_of(" \t\r\n\v\f");
+    if (start != std::string::npos && line.size() >= start + 2 &&
+        std::isspace(static_cast<unsigned char>(line[start + 1]))) {
+      lines += line[start] == 'l';
+      points += line[start] == 'p';
+    }
     if (start == std::string::npos || line.size() < start + 2 || line[start] != 'f' ||
         !std::isspace(static_cast<unsigned char>(line[start + 1])))
       continue;
@@ -362,11 +369,12 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   if (extension == ".off" && !size_error)
     if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
-  std::vector<std::array<float, 4>> ply_colours;  // per file vertex, linear RGBA, or empty
+  PlyContents ply;  // vertex colours per file vertex (linear RGBA, or none), edges
   if (extension == ".ply")
-    if (auto problem = ply_problem(path, &ply_colours)) throw_bad_input(path, problem->where, problem->what);
+    if (auto problem = ply_problem(path, &ply)) throw_bad_input(path, problem->where, problem->what);
+  std::uint64_t obj_lines = 0, obj_points = 0;
   if (extension == ".obj")
-    if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
+    if (auto problem = obj_face_problem(path, obj_lines, obj_points)) throw_bad_input(path, "", *problem);
   CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
   bool ok = false;
   {
@@ -388,6 +396,15 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   soup.stats.degenerate_faces = importer.degenerate();
   if (importer.degenerate() > 0)
     soup.warnings.push_back(std::to_string(importer.degenerate()) + " faces with a repeated vertex skipped");
+  // Lines and points are not voxelized: one warning per kind (issue 24).
+  const std::uint64_t lines = obj_lines + ply.edges;
+  if (lines > 0)
+    soup.warnings.push_back(path.string() + ": " + std::to_string(lines) + (lines == 1 ? " line" : " lines") +
+                            " skipped (only triangles are voxelized)");
+  if (obj_points > 0)
+    soup.warnings.push_back(path.string() + ": " + std::to_string(obj_points) +
+                            (obj_points == 1 ? " point statement" : " point statements") +
+                            " skipped (only triangles are voxelized)");
 
   const bool halfedge_uv = read_options.face_has_texcoord();
   const bool vertex_uv = !halfedge_uv && read_options.vertex_has_texcoord();
@@ -395,8 +412,8 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
 
   // Vertex colours by vertex handle (a copied non-manifold vertex takes its original's), linear RGBA.
   std::vector<std::array<float, 4>> vertex_colours;
-  if (!ply_colours.empty()) {
-    vertex_colours = std::move(ply_colours);
+  if (!ply.colours.empty()) {
+    vertex_colours = std::move(ply.colours);
   } else if (extension == ".obj" && read_options.vertex_has_color()) {
     // OBJ's `v x y z r g b` as OpenMesh read them (floats); colours above 1 mean a file written in 0..255.
     float most = 0;

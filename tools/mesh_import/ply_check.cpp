@@ -343,7 +343,7 @@ std::optional<FileProblem> binary_body_problem(const std::string& bytes, const H
 
 }  // namespace
 
-std::optional<FileProblem> ply_problem(const std::filesystem::path& path, std::vector<std::array<float, 4>>* colours) {
+std::optional<FileProblem> ply_problem(const std::filesystem::path& path, PlyContents* contents) {
   const std::string bytes = file_contents(path);
   // OpenMesh reads a file whose first line is "ply" or "PLY" after trimming white space (std::isspace) from both
   // ends; anything else it refuses itself. Trimmed only of " \t" here, "\rply" was left to OpenMesh, whose header
@@ -354,6 +354,10 @@ std::optional<FileProblem> ply_problem(const std::filesystem::path& path, std::v
   if (lead == std::string::npos || (first.substr(lead) != "ply" && first.substr(lead) != "PLY")) return std::nullopt;
   Header header;
   if (auto problem = read_header(bytes, header)) return FileProblem{"header", *problem};
+  std::vector<std::array<float, 4>>* colours = contents ? &contents->colours : nullptr;
+  if (contents)
+    for (const Element& e : header.elements)
+      if (e.name == "edge") contents->edges += e.count;
   return header.format == "ascii" ? ascii_body_problem(bytes, header, colours)
                                   : binary_body_problem(bytes, header, colours);
 }

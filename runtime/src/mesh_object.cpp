@@ -31,8 +31,10 @@ void MeshObject::set_placement(const glm::dmat4& placement) {
 }
 
 MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
-  if (mesh.corners.size() % 3 != 0 || (!mesh.colours.empty() && mesh.colours.size() != mesh.corners.size()))
-    throw Error(ErrorKind::usage, "MeshObject: corners must come in threes, with one colour per corner or none");
+  if (mesh.corners.size() % 3 != 0 || (!mesh.colours.empty() && mesh.colours.size() != mesh.corners.size()) ||
+      (!mesh.normals.empty() && mesh.normals.size() != mesh.corners.size()))
+    throw Error(ErrorKind::usage,
+                "MeshObject: corners must come in threes, with one colour and one normal per corner or none");
   triangles_ = mesh.corners.size() / 3;
   glm::dvec3 lo(INFINITY), hi(-INFINITY);
   for (const auto& c : mesh.corners) {
@@ -47,10 +49,11 @@ MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
   corner_ = hi;
   set_placement(placement);
 
-  // Weld by exact position and accumulate angle-weighted face normals per welded vertex.
+  // Without normals of its own: weld by exact position and accumulate angle-weighted face normals per welded
+  // vertex.
   std::map<std::array<double, 3>, glm::dvec3> normals;
   auto corner = [&](std::size_t i) { return glm::dvec3(mesh.corners[i][0], mesh.corners[i][1], mesh.corners[i][2]); };
-  for (std::size_t t = 0; t < triangles_; ++t) {
+  for (std::size_t t = 0; t < triangles_ && mesh.normals.empty(); ++t) {
     const glm::dvec3 p[3] = {corner(3 * t), corner(3 * t + 1), corner(3 * t + 2)};
     const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
     const double length = glm::length(n);
@@ -64,8 +67,12 @@ MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
   std::vector<Vertex> vertices(mesh.corners.size());
   for (std::size_t i = 0; i < mesh.corners.size(); ++i) {
     const glm::dvec3 p = corner(i) - centre;
-    auto it = normals.find(mesh.corners[i]);
-    glm::dvec3 n = it == normals.end() ? glm::dvec3(0, 0, 1) : it->second;
+    glm::dvec3 n(0, 0, 1);
+    if (!mesh.normals.empty()) {
+      n = glm::dvec3(mesh.normals[i][0], mesh.normals[i][1], mesh.normals[i][2]);
+    } else if (auto it = normals.find(mesh.corners[i]); it != normals.end()) {
+      n = it->second;
+    }
     n = glm::length(n) > 0 ? glm::normalize(n) : glm::dvec3(0, 0, 1);
     const auto colour = mesh.colours.empty() ? std::array<float, 3>{0.6f, 0.6f, 0.6f} : mesh.colours[i];
     vertices[i] = {

@@ -2,7 +2,7 @@
 vxp_add_test(voxelize_tests LABEL voxelize
   SOURCES analytic_meshes.cpp coverage_test.cpp exactness_test.cpp invariance_test.cpp normal_test.cpp
           import_test.cpp colour_test.cpp vertex_colour_test.cpp alpha_mask_test.cpp not_carried_test.cpp gltf_test.cpp
-          vdb_file_test.cpp cli_voxelize_test.cpp solid_test.cpp
+          file_normals_test.cpp vdb_file_test.cpp cli_voxelize_test.cpp solid_test.cpp
   LIBS vxp_voxelize vxp_mesh_import vxp_render_tools vxp_openimageio TBB::tbb OpenVDB::openvdb
        nlohmann_json::nlohmann_json)
 # Real meshes from the shared folder beside the checkout (tests skip when it is absent).
@@ -11,3 +11,8 @@ target_compile_definitions(voxelize_tests PRIVATE
   VXP_ASSIMP_GLTF2="/usr/share/assimp/models/glTF2"
   VXP_BINARY="$<TARGET_FILE:vxp>")
 add_dependencies(voxelize_tests vxp)
+# The mesh reference draws the file's own normals (issue 24): a real EGL context, so labelled with the render suites.
+vxp_add_test(reference_normals_tests LABEL render
+  SOURCES reference_normals_test.cpp analytic_meshes.cpp
+  LIBS vxp_render_tools vxp_voxelize vxp_mesh_import vxp_openimageio OpenVDB::openvdb TBB::tbb
+       nlohmann_json::nlohmann_json)

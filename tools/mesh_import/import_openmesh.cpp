@@ -361,8 +361,11 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   mesh.request_face_texture_index();
   mesh.request_face_colors();
   mesh.request_vertex_colors();
+  mesh.request_vertex_normals();
+  mesh.request_halfedge_normals();  // OBJ's vn are per corner: ImporterT writes them to the face's halfedges
   OpenMesh::IO::Options read_options = OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord |
-                                       OpenMesh::IO::Options::FaceColor | OpenMesh::IO::Options::VertexColor;
+                                       OpenMesh::IO::Options::FaceColor | OpenMesh::IO::Options::VertexColor |
+                                       OpenMesh::IO::Options::VertexNormal;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   std::error_code size_error;
@@ -431,13 +434,25 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
       vertex_colours.push_back({decode(c[0]), decode(c[1]), decode(c[2]), 1.0f});
     }
   }
-  if (!vertex_colours.empty()) {
-    // OpenMesh numbers the file's vertices first, in order; copies follow (CheckingImporter::copies).
-    vertex_colours.resize(std::max(vertex_colours.size(), mesh.n_vertices()), {1, 1, 1, 1});
+  // OpenMesh numbers the file's vertices first, in order; copies follow (CheckingImporter::copies) and take their
+  // original's attributes here.
+  auto fill_copies = [&](auto& per_vertex, const auto& missing) {
+    per_vertex.resize(std::max(per_vertex.size(), mesh.n_vertices()), missing);
     for (const auto& [copy, original] : importer.copies())
-      if (original >= 0 && static_cast<std::size_t>(original) < vertex_colours.size() &&
-          static_cast<std::size_t>(copy) < vertex_colours.size())
-        vertex_colours[copy] = vertex_colours[original];
+      if (original >= 0 && static_cast<std::size_t>(original) < per_vertex.size() &&
+          static_cast<std::size_t>(copy) < per_vertex.size())
+        per_vertex[copy] = per_vertex[original];
+  };
+  if (!vertex_colours.empty()) fill_copies(vertex_colours, std::array<float, 4>{1, 1, 1, 1});
+
+  // The file's normals: OBJ vn per corner (halfedge normals), PLY nx ny nz and OFF's N per vertex. Where a corner's
+  // normal is zero or not finite, the face's own normal.
+  const bool file_normals = read_options.vertex_has_normal();
+  const bool corner_normals = file_normals && extension == ".obj";
+  std::vector<OpenMesh::Vec3d> vertex_normals;
+  if (file_normals && !corner_normals) {
+    for (const auto vh : mesh.vertices()) vertex_normals.push_back(mesh.normal(vh));
+    fill_copies(vertex_normals, OpenMesh::Vec3d(0, 0, 0));
   }
 
   // OBJ map_Kd names, by OpenMesh's texture index.
@@ -490,11 +505,22 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   soup.corners.reserve(mesh.n_faces() * 3);
   if (with_uv) soup.uvs.reserve(mesh.n_faces() * 3);
   if (with_colour) soup.colors.reserve(mesh.n_faces() * 3);
+  if (file_normals) soup.normals.reserve(mesh.n_faces() * 3);
   for (const auto fh : mesh.faces()) {
     std::vector<OpenMesh::HalfedgeHandle> ring;
     for (const auto heh : mesh.fh_range(fh)) ring.push_back(heh);
     if (ring.size() < 3) continue;
     const int material = material_for(fh);
+    std::array<float, 3> face_normal{0, 0, 1};
+    if (file_normals) {
+      const auto& a = mesh.point(mesh.to_vertex_handle(ring[0]));
+      const auto& b = mesh.point(mesh.to_vertex_handle(ring[1]));
+      const auto& c = mesh.point(mesh.to_vertex_handle(ring[2]));
+      const OpenMesh::Vec3d n = OpenMesh::cross(b - a, c - a);
+      const double length = n.norm();
+      if (length > 0 && std::isfinite(length))
+        face_normal = {float(n[0] / length), float(n[1] / length), float(n[2] / length)};
+    }
     auto corner = [&](OpenMesh::HalfedgeHandle heh) {
       const auto vh = mesh.to_vertex_handle(heh);
       const auto& p = mesh.point(vh);
@@ -504,6 +530,15 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
         soup.uvs.push_back({t[0], 1.0f - t[1]});  // OBJ/PLY v points up; the soup's v points down
       }
       if (with_colour) soup.colors.push_back(vertex_colours[static_cast<std::size_t>(vh.idx())]);
+      if (file_normals) {
+        const OpenMesh::Vec3d n =
+            corner_normals ? mesh.normal(heh) : vertex_normals[static_cast<std::size_t>(vh.idx())];
+        const double length = n.norm();
+        if (length > 0 && std::isfinite(length))
+          soup.normals.push_back({float(n[0] / length), float(n[1] / length), float(n[2] / length)});
+        else
+          soup.normals.push_back(face_normal);
+      }
     };
     for (std::size_t i = 1; i + 1 < ring.size(); ++i) {  // fan around the first corner
       corner(ring[0]);

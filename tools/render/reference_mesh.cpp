@@ -9,6 +9,7 @@ MeshData load_reference_mesh(const std::filesystem::path& path) { return referen
 MeshData reference_mesh_of(const TriangleSoup& soup) {
   MeshData mesh;
   mesh.corners = soup.corners;
+  mesh.normals = soup.normals;  // the file's own, where it has them (else MeshObject welds smooth ones)
   mesh.colours.resize(soup.corners.size());
   for (std::size_t t = 0; t < soup.triangle_count(); ++t) {
     const Material& material = soup.materials[static_cast<std::size_t>(soup.material[t])];

@@ -1,6 +1,7 @@
 // The `mesh` mode's reference: the source triangles of a package, read with the importer the voxelizer uses
 // (so both see the same triangles, node transforms and colours), coloured per corner by the material's base
-// colour, texture and vertex colour as the voxelizer samples them.
+// colour, texture and vertex colour as the voxelizer samples them, and shaded with the file's own normals where it
+// has them (glTF NORMAL, OBJ vn, PLY nx ny nz; smooth welded normals where it has none).
 #pragma once
 
 #include <filesystem>

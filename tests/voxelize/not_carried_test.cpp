@@ -151,6 +151,19 @@ TEST(NotCarried, ObjLinesAndPointsAndPlyEdgesAreSaid) {
   EXPECT_EQ(count_containing(ply_reported, "2 lines skipped"), 1u);
 }
 
+TEST(NotCarried, ObjMaterialBumpMapsAndTransparencyAreSaid) {
+  const auto dir = scratch_dir();
+  std::ofstream(dir / "m.mtl") << "newmtl bumpy\nKd 1 1 1\nmap_Bump bump.png\nnewmtl normal\nnorm n.png\n"
+                                  "newmtl glass\nKd 1 1 1\nd 0.5\nnewmtl solid\nKd 1 0 0\nd 1\n";
+  std::ofstream(dir / "m.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl bumpy\nf 1 3 2\n"
+                                  "usemtl normal\nf 1 2 4\nusemtl glass\nf 1 4 3\nusemtl solid\nf 2 3 4\n";
+  const auto [printed, reported] = convert_warnings(dir / "m.obj");
+  EXPECT_EQ(count_containing(printed, "2 materials have bump or normal maps"), 1u);
+  EXPECT_EQ(count_containing(reported, "2 materials have bump or normal maps"), 1u);
+  EXPECT_EQ(count_containing(printed, "1 material is transparent"), 1u);
+  EXPECT_EQ(count_containing(reported, "1 material is transparent"), 1u);
+}
+
 TEST(NotCarried, AFileWithNothingDroppedConvertsWithoutAWarning) {
   const auto dir = scratch_dir();
   std::ofstream(dir / "plain.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";

@@ -325,18 +325,24 @@ std::optional<FileProblem> off_problem(const std::filesystem::path& path, std::u
 // whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
 // corner of a face line must start with its vertex index. OpenMesh trims a line before it reads the keyword, so a
 // face line may start with white space (" f /1/4 6//4 2//4" aborted it too: found by fuzz_mesh_openmesh, issue 25).
-// Returns the first offending line, or nothing. Counts the line (l) and point (p) statements on the way: OpenMesh
-// skips them silently.
-std::optional<std::string> obj_face_problem(const std::filesystem::path& path, std::uint64_t& lines,
-                                            std::uint64_t& points) {
+// Returns the first offending line, or nothing. Notes on the way what OpenMesh skips silently (ObjScan).
+struct ObjScan {
+  std::uint64_t lines = 0, points = 0;  // l and p statements
+  std::vector<std::string> mtllibs;     // the material libraries named
+};
+std::optional<std::string> obj_face_problem(const std::filesystem::path& path, ObjScan& scan) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (std::uint64_t number = 1; std::getline(in, line); ++number) {
     const std::size_t start = line.find_first_not_of(" \t\r\n\v\f");
     if (start != std::string::npos && line.size() >= start + 2 &&
         std::isspace(static_cast<unsigned char>(line[start + 1]))) {
-      lines += line[start] == 'l';
-      points += line[start] == 'p';
+      scan.lines += line[start] == 'l';
+      scan.points += line[start] == 'p';
+    }
+    if (start != std::string::npos && line.compare(start, 7, "mtllib ") == 0) {
+      std::istringstream names(line.substr(start + 7));
+      for (std::string name; names >> name;) scan.mtllibs.push_back(name);
     }
     if (start == std::string::npos || line.size() < start + 2 || line[start] != 'f' ||
         !std::isspace(static_cast<unsigned char>(line[start + 1])))
@@ -349,6 +355,44 @@ std::optional<std::string> obj_face_problem(const std::filesystem::path& path, s
     }
   }
   return std::nullopt;
+}
+
+// What the material libraries hold that the soup does not carry: materials with a bump or normal map (bump,
+// map_bump, norm) and with transparency (d or Tr below opaque, map_d), counted per newmtl. A library that cannot
+// be opened is OpenMesh's to report (it reads the libraries itself).
+struct MtlScan {
+  std::uint64_t bump_maps = 0, transparent = 0;
+};
+MtlScan scan_mtllibs(const std::filesystem::path& obj, const std::vector<std::string>& names) {
+  MtlScan scan;
+  for (const std::string& name : names) {
+    std::ifstream in(obj.parent_path() / name);
+    bool bump = false, transparent = false;
+    auto close_material = [&] {
+      scan.bump_maps += bump;
+      scan.transparent += transparent;
+      bump = transparent = false;
+    };
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream words(line);
+      std::string key;
+      if (!(words >> key)) continue;
+      std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
+      double value = 1;
+      if (key == "newmtl")
+        close_material();
+      else if (key == "bump" || key == "map_bump" || key == "norm")
+        bump = true;
+      else if (key == "map_d")
+        transparent = true;
+      else if (key == "d" && words >> value)
+        transparent |= value < 1;
+      else if (key == "tr" && words >> value)
+        transparent |= value > 0;
+    }
+    close_material();
+  }
+  return scan;
 }
 
 }  // namespace
@@ -375,9 +419,9 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   PlyContents ply;  // vertex colours per file vertex (linear RGBA, or none), edges
   if (extension == ".ply")
     if (auto problem = ply_problem(path, &ply)) throw_bad_input(path, problem->where, problem->what);
-  std::uint64_t obj_lines = 0, obj_points = 0;
+  ObjScan obj;
   if (extension == ".obj")
-    if (auto problem = obj_face_problem(path, obj_lines, obj_points)) throw_bad_input(path, "", *problem);
+    if (auto problem = obj_face_problem(path, obj)) throw_bad_input(path, "", *problem);
   CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
   bool ok = false;
   {
@@ -400,7 +444,7 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   if (importer.degenerate() > 0)
     soup.warnings.push_back(std::to_string(importer.degenerate()) + " faces with a repeated vertex skipped");
   // Lines and points are not voxelized: one warning per kind (issue 24).
-  const std::uint64_t lines = obj_lines + ply.edges;
+  const std::uint64_t lines = obj.lines + ply.edges, obj_points = obj.points;
   if (lines > 0)
     soup.warnings.push_back(path.string() + ": " + std::to_string(lines) + (lines == 1 ? " line" : " lines") +
                             " skipped (only triangles are voxelized)");
@@ -408,6 +452,18 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
     soup.warnings.push_back(path.string() + ": " + std::to_string(obj_points) +
                             (obj_points == 1 ? " point statement" : " point statements") +
                             " skipped (only triangles are voxelized)");
+  if (!obj.mtllibs.empty()) {
+    const MtlScan mtl = scan_mtllibs(path, obj.mtllibs);
+    if (mtl.bump_maps > 0)
+      soup.warnings.push_back(
+          path.string() + ": " + std::to_string(mtl.bump_maps) +
+          (mtl.bump_maps == 1 ? " material has a bump or normal map" : " materials have bump or normal maps") +
+          ", not carried: the voxel normals are the geometry's");
+    if (mtl.transparent > 0)
+      soup.warnings.push_back(path.string() + ": " + std::to_string(mtl.transparent) +
+                              (mtl.transparent == 1 ? " material is" : " materials are") +
+                              " transparent (d, Tr or map_d), not carried: voxelized as opaque");
+  }
 
   const bool halfedge_uv = read_options.face_has_texcoord();
   const bool vertex_uv = !halfedge_uv && read_options.vertex_has_texcoord();

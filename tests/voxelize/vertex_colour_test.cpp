@@ -18,6 +18,7 @@
 #include "gltf_fixture.h"
 #include "test_support.h"
 #include "tools/render/reference_mesh.h"
+#include "vxp/formats/error.h"
 
 namespace vxp::test {
 namespace {
@@ -270,6 +271,25 @@ TEST(VertexColour, PlyAlphaIsReadLinearly) {
     const glm::dvec3 p(soup.corners[i][0], soup.corners[i][1], soup.corners[i][2]);
     ASSERT_NEAR(soup.colors[i][3], alpha_at(p), 1e-4) << i;
     ASSERT_NEAR(soup.colors[i][1], colour_at(p).y, 1e-4) << i;  // ushort: 16 bits survive
+  }
+}
+
+TEST(VertexColour, APlyHeaderClaimingBillionsOfColouredVerticesIsBadInputNotAnAllocation) {
+  // The colours are read on ply_check's walk: its header count must not size anything before the values are read.
+  const auto dir = scratch_dir();
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    SCOPED_TRACE(format);
+    std::ofstream(dir / "huge.ply", std::ios::binary)
+        << "ply\nformat " << format << " 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+        << "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nelement face 1\n"
+        << "property list uchar int vertex_indices\nend_header\n0 0 0 1 2 3\n";
+    try {
+      import_mesh(dir / "huge.ply");
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::bad_input) << e.what();
+      EXPECT_NE(std::string(e.what()).find("vertex"), std::string::npos) << e.what();
+    }
   }
 }
 

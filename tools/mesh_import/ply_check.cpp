@@ -209,9 +209,11 @@ std::optional<FileProblem> ascii_body_problem(const std::string& bytes, const He
   std::vector<int> channel;
   for (const Element& element : header.elements) {
     const bool with_colour = colours && element.name == "vertex" && colour_layout(element, channel);
-    if (with_colour) colours->assign(element.count, {1, 1, 1, 1});
+    // Grown vertex by vertex: the header's count is not believed before the values are there.
+    if (with_colour) colours->clear();
     for (std::uint64_t i = 0; i < element.count && !element.properties.empty(); ++i) {
       const std::string where = element.name + " " + std::to_string(i);
+      if (with_colour) colours->push_back({1, 1, 1, 1});
       for (std::size_t pi = 0; pi < element.properties.size(); ++pi) {
         const Property& p = element.properties[pi];
         const std::string what = p.list ? "its corner count" : "property '" + p.name + "' (" + p.type + ")";

@@ -4,7 +4,9 @@ vxp_add_test(voxelize_tests LABEL voxelize
           import_test.cpp colour_test.cpp vertex_colour_test.cpp alpha_mask_test.cpp not_carried_test.cpp gltf_test.cpp
           file_normals_test.cpp vdb_file_test.cpp cli_voxelize_test.cpp solid_test.cpp
   LIBS vxp_voxelize vxp_mesh_import vxp_render_tools vxp_openimageio TBB::tbb OpenVDB::openvdb
-       nlohmann_json::nlohmann_json)
+       nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF draco::draco)
+# draco::draco for the Draco encoder of vertex_colour_test.cpp, after TinyGLTF: Debian's libdraco exports a tinygltf
+# of its own (built without file system callbacks), and the first library linked wins the symbols.
 # Real meshes from the shared folder beside the checkout (tests skip when it is absent).
 target_compile_definitions(voxelize_tests PRIVATE
   VXP_SHARED_MODELS="${PROJECT_SOURCE_DIR}/../shared/models"

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
 
 #include <cmath>
 #include <cstdio>
@@ -210,6 +212,63 @@ std::filesystem::path write_gltf(const std::filesystem::path& path, int componen
   return gltf.write(path);
 }
 
+// The sphere as a KHR_draco_mesh_compression primitive: POSITION (float) and COLOR_0 (normalized ubyte RGBA) in
+// one Draco stream, encoded here with Draco's own encoder.
+std::filesystem::path write_draco_gltf(const std::filesystem::path& path) {
+  const IndexedSphere sphere = indexed_sphere();
+  const std::size_t faces = sphere.indices.size() / 3;
+  draco::TriangleSoupMeshBuilder builder;
+  builder.Start(static_cast<int>(faces));
+  const int position = builder.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int colour = builder.AddAttribute(draco::GeometryAttribute::COLOR, 4, draco::DT_UINT8, true);
+  for (std::size_t f = 0; f < faces; ++f) {
+    float xyz[3][3];
+    std::uint8_t rgba[3][4];
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3& p = sphere.positions[sphere.indices[3 * f + k]];
+      const glm::dvec3 c = colour_at(p);
+      const double channels[4] = {c.x, c.y, c.z, alpha_at(p)};
+      for (int a = 0; a < 3; ++a) xyz[k][a] = static_cast<float>(p[a]);
+      for (int a = 0; a < 4; ++a) rgba[k][a] = static_cast<std::uint8_t>(std::lround(channels[a] * 255));
+    }
+    builder.SetAttributeValuesForFace(position, draco::FaceIndex(static_cast<std::uint32_t>(f)), xyz[0], xyz[1],
+                                      xyz[2]);
+    builder.SetAttributeValuesForFace(colour, draco::FaceIndex(static_cast<std::uint32_t>(f)), rgba[0], rgba[1],
+                                      rgba[2]);
+  }
+  const std::unique_ptr<draco::Mesh> mesh = builder.Finalize();
+  EXPECT_TRUE(mesh);
+  draco::Encoder encoder;
+  draco::EncoderBuffer buffer;
+  EXPECT_TRUE(encoder.EncodeMeshToBuffer(*mesh, &buffer).ok());
+  GltfBuilder gltf;
+  gltf.bin.assign(buffer.data(), buffer.data() + buffer.size());
+  gltf.doc["bufferViews"] = {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", buffer.size()}}};
+  gltf.doc["accessors"] = {
+      {{"componentType", 5126},
+       {"count", mesh->num_points()},
+       {"type", "VEC3"},
+       {"min", {-1, -1, -1}},
+       {"max", {1, 1, 1}}},
+      {{"componentType", 5121}, {"normalized", true}, {"count", mesh->num_points()}, {"type", "VEC4"}},
+      {{"componentType", 5125}, {"count", mesh->num_faces() * 3}, {"type", "SCALAR"}}};
+  gltf.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  gltf.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  gltf.doc["meshes"] = {{{"primitives",
+                          {{{"attributes", {{"POSITION", 0}, {"COLOR_0", 1}}},
+                            {"indices", 2},
+                            {"extensions",
+                             {{"KHR_draco_mesh_compression",
+                               {{"bufferView", 0},
+                                {"attributes",
+                                 {{"POSITION", mesh->attribute(position)->unique_id()},
+                                  {"COLOR_0", mesh->attribute(colour)->unique_id()}}}}}}}}}}}};
+  gltf.doc["nodes"] = {{{"mesh", 0}}};
+  gltf.doc["scenes"] = {{{"nodes", {0}}}};
+  gltf.doc["scene"] = 0;
+  return gltf.write(path);
+}
+
 struct ColourError {
   glm::dvec3 mean{0}, max{0};
   std::size_t voxels = 0;
@@ -312,6 +371,17 @@ TEST(VertexColour, GltfColor0FloatUbyteAndUshortVec3AndVec4ReproduceTheFunction)
       expect_close(colour_error(write_gltf(
           dir / ("sphere_" + std::to_string(type) + "_" + std::to_string(components) + ".gltf"), type, components)));
     }
+}
+
+TEST(VertexColour, GltfDracoCompressedColor0ReproducesTheFunction) {
+  const auto path = write_draco_gltf(scratch_dir() / "draco.gltf");
+  const TriangleSoup soup = import_mesh(path);
+  ASSERT_TRUE(soup.has_colors());
+  for (std::size_t i = 0; i < soup.corners.size(); ++i) {  // alpha too (8 bits)
+    const glm::dvec3 p(soup.corners[i][0], soup.corners[i][1], soup.corners[i][2]);
+    ASSERT_NEAR(soup.colors[i][3], alpha_at(p), 0.5 / 255 + 1e-6) << i;
+  }
+  expect_close(colour_error(path));
 }
 
 TEST(VertexColour, GltfColor0IsMultipliedByTheBaseColourFactorAndTexture) {

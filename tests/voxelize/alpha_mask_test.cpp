@@ -138,5 +138,37 @@ TEST(AlphaMask, BlendIsCutAsMaskAtOneHalfWithAWarning) {
   EXPECT_EQ(r.deep_opaque_set, r.deep_opaque_cells);
 }
 
+TEST(AlphaMask, VertexColourAndFactorAlphaMaskToo) {
+  // An untextured quad whose COLOR_0 alpha runs from 0 at x = 0 to 1 at x = 1, with baseColorFactor alpha 0.8: alpha
+  // 0.8 x reaches the cutoff 0.5 at x = 0.625. Voxels only from there on (within 1.5 cells), all of them from there.
+  GltfBuilder gltf;
+  const int position = gltf.add_floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, 3, "VEC3");
+  const int colour = gltf.add_floats({1, 1, 1, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0}, 4, "VEC4");
+  const int indices = gltf.add_indices({0, 1, 2, 0, 2, 3});
+  gltf.doc["meshes"] = {
+      {{"primitives",
+        {{{"attributes", {{"POSITION", position}, {"COLOR_0", colour}}}, {"indices", indices}, {"material", 0}}}}}};
+  gltf.doc["materials"] = {
+      {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 0.8}}}}, {"alphaMode", "MASK"}}};
+  gltf.doc["nodes"] = {{{"mesh", 0}}};
+  gltf.doc["scenes"] = {{{"nodes", {0}}}};
+  gltf.doc["scene"] = 0;
+  const auto path = gltf.write(scratch_dir() / "vertex_alpha.gltf");
+  VoxelizeOptions options;
+  options.level = 6;
+  const VoxelGridSet grids = voxelize(import_mesh(path), options, path.string());
+  const double s = grids.grid.voxel_size, edge = 0.625;
+  double leftmost = 1e9;
+  for (const auto& [i, j, k] : voxel_set(grids)) {
+    (void)j;
+    (void)k;
+    leftmost = std::min(leftmost, grids.grid.origin[0] + (i + 0.5) * s);
+  }
+  std::printf("[ measure  ] vertex alpha: the leftmost voxel centre is %.2f cells from x = %.3f\n",
+              (leftmost - edge) / s, edge);
+  EXPECT_GT(leftmost, edge - 1.5 * s);
+  EXPECT_LT(leftmost, edge + 1.5 * s);
+}
+
 }  // namespace
 }  // namespace vxp::test

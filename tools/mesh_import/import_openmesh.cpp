@@ -1,5 +1,7 @@
 // OBJ, PLY, STL and OFF through OpenMesh's readers. An importer wrapper sees every face as the reader
 // delivers it, so an index out of range becomes an error naming the face instead of OpenMesh's silent skip.
+// Vertex colours: OBJ's through OpenMesh, PLY's from the walk ply_check makes anyway (OpenMesh keeps 8 bits and
+// reads ushort colours modulo 256).
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
@@ -144,8 +146,16 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
           ++degenerate_;
           return OpenMesh::FaceHandle();
         }
-    return ImporterT<Mesh>::add_face(indices);
+    // A non-manifold face gets new vertices (ImporterT copies the point and nothing else): remember whose.
+    const std::size_t before = mesh_.n_vertices();
+    const OpenMesh::FaceHandle face_handle = ImporterT<Mesh>::add_face(indices);
+    for (std::size_t k = 0; before + k < mesh_.n_vertices() && k < indices.size(); ++k)
+      copy_of_.push_back({static_cast<int>(before + k), indices[k].idx()});
+    return face_handle;
   }
+
+  // (new vertex, the file's vertex it copies), in order of creation.
+  const std::vector<std::pair<int, int>>& copies() const { return copy_of_; }
 
   const std::optional<std::string>& bad_index() const { return bad_index_; }
   std::uintmax_t file_bytes() const { return file_bytes_; }
@@ -160,6 +170,7 @@ class CheckingImporter : public OpenMesh::IO::ImporterT<Mesh> {
   std::uint64_t vertices_seen_ = 0;
   bool too_many_ = false;
   std::optional<std::string> bad_index_;
+  std::vector<std::pair<int, int>> copy_of_;
 
   void count_vertex() {
     if (++vertices_seen_ > file_bytes_) {
@@ -314,12 +325,25 @@ std::optional<FileProblem> off_problem(const std::filesystem::path& path, std::u
 // whose first corner has no vertex index, "f /42//57 90//57 89//57" (found by fuzz_mesh_openmesh, issue 8). Every
 // corner of a face line must start with its vertex index. OpenMesh trims a line before it reads the keyword, so a
 // face line may start with white space (" f /1/4 6//4 2//4" aborted it too: found by fuzz_mesh_openmesh, issue 25).
-// Returns the first offending line, or nothing.
-std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
+// Returns the first offending line, or nothing. Notes on the way what OpenMesh skips silently (ObjScan).
+struct ObjScan {
+  std::uint64_t lines = 0, points = 0;  // l and p statements
+  std::vector<std::string> mtllibs;     // the material libraries named
+};
+std::optional<std::string> obj_face_problem(const std::filesystem::path& path, ObjScan& scan) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   for (std::uint64_t number = 1; std::getline(in, line); ++number) {
     const std::size_t start = line.find_first_not_of(" \t\r\n\v\f");
+    if (start != std::string::npos && line.size() >= start + 2 &&
+        std::isspace(static_cast<unsigned char>(line[start + 1]))) {
+      scan.lines += line[start] == 'l';
+      scan.points += line[start] == 'p';
+    }
+    if (start != std::string::npos && line.compare(start, 7, "mtllib ") == 0) {
+      std::istringstream names(line.substr(start + 7));
+      for (std::string name; names >> name;) scan.mtllibs.push_back(name);
+    }
     if (start == std::string::npos || line.size() < start + 2 || line[start] != 'f' ||
         !std::isspace(static_cast<unsigned char>(line[start + 1])))
       continue;
@@ -333,6 +357,44 @@ std::optional<std::string> obj_face_problem(const std::filesystem::path& path) {
   return std::nullopt;
 }
 
+// What the material libraries hold that the soup does not carry: materials with a bump or normal map (bump,
+// map_bump, norm) and with transparency (d or Tr below opaque, map_d), counted per newmtl. A library that cannot
+// be opened is OpenMesh's to report (it reads the libraries itself).
+struct MtlScan {
+  std::uint64_t bump_maps = 0, transparent = 0;
+};
+MtlScan scan_mtllibs(const std::filesystem::path& obj, const std::vector<std::string>& names) {
+  MtlScan scan;
+  for (const std::string& name : names) {
+    std::ifstream in(obj.parent_path() / name);
+    bool bump = false, transparent = false;
+    auto close_material = [&] {
+      scan.bump_maps += bump;
+      scan.transparent += transparent;
+      bump = transparent = false;
+    };
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream words(line);
+      std::string key;
+      if (!(words >> key)) continue;
+      std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
+      double value = 1;
+      if (key == "newmtl")
+        close_material();
+      else if (key == "bump" || key == "map_bump" || key == "norm")
+        bump = true;
+      else if (key == "map_d")
+        transparent = true;
+      else if (key == "d" && words >> value)
+        transparent |= value < 1;
+      else if (key == "tr" && words >> value)
+        transparent |= value > 0;
+    }
+    close_material();
+  }
+  return scan;
+}
+
 }  // namespace
 
 TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOptions& options) {
@@ -342,18 +404,24 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   mesh.request_vertex_texcoords2D();
   mesh.request_face_texture_index();
   mesh.request_face_colors();
-  OpenMesh::IO::Options read_options =
-      OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceColor;
+  mesh.request_vertex_colors();
+  mesh.request_vertex_normals();
+  mesh.request_halfedge_normals();  // OBJ's vn are per corner: ImporterT writes them to the face's halfedges
+  OpenMesh::IO::Options read_options = OpenMesh::IO::Options::FaceTexCoord | OpenMesh::IO::Options::VertexTexCoord |
+                                       OpenMesh::IO::Options::FaceColor | OpenMesh::IO::Options::VertexColor |
+                                       OpenMesh::IO::Options::VertexNormal;
   std::string extension = path.extension().string();
   for (auto& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   std::error_code size_error;
   const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   if (extension == ".off" && !size_error)
     if (auto problem = off_problem(path, file_bytes)) throw_bad_input(path, problem->where, problem->what);
+  PlyContents ply;  // vertex colours per file vertex (linear RGBA, or none), edges
   if (extension == ".ply")
-    if (auto problem = ply_problem(path)) throw_bad_input(path, problem->where, problem->what);
+    if (auto problem = ply_problem(path, &ply)) throw_bad_input(path, problem->where, problem->what);
+  ObjScan obj;
   if (extension == ".obj")
-    if (auto problem = obj_face_problem(path)) throw_bad_input(path, "", *problem);
+    if (auto problem = obj_face_problem(path, obj)) throw_bad_input(path, "", *problem);
   CheckingImporter importer(mesh, extension == ".obj", size_error ? 0 : file_bytes);
   bool ok = false;
   {
@@ -375,10 +443,73 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   soup.stats.degenerate_faces = importer.degenerate();
   if (importer.degenerate() > 0)
     soup.warnings.push_back(std::to_string(importer.degenerate()) + " faces with a repeated vertex skipped");
+  // Lines and points are not voxelized: one warning per kind (issue 24).
+  const std::uint64_t lines = obj.lines + ply.edges, obj_points = obj.points;
+  if (lines > 0)
+    soup.warnings.push_back(path.string() + ": " + std::to_string(lines) + (lines == 1 ? " line" : " lines") +
+                            " skipped (only triangles are voxelized)");
+  if (obj_points > 0)
+    soup.warnings.push_back(path.string() + ": " + std::to_string(obj_points) +
+                            (obj_points == 1 ? " point statement" : " point statements") +
+                            " skipped (only triangles are voxelized)");
+  if (!obj.mtllibs.empty()) {
+    const MtlScan mtl = scan_mtllibs(path, obj.mtllibs);
+    if (mtl.bump_maps > 0)
+      soup.warnings.push_back(
+          path.string() + ": " + std::to_string(mtl.bump_maps) +
+          (mtl.bump_maps == 1 ? " material has a bump or normal map" : " materials have bump or normal maps") +
+          ", not carried: the voxel normals are the geometry's");
+    if (mtl.transparent > 0)
+      soup.warnings.push_back(path.string() + ": " + std::to_string(mtl.transparent) +
+                              (mtl.transparent == 1 ? " material is" : " materials are") +
+                              " transparent (d, Tr or map_d), not carried: voxelized as opaque");
+  }
 
   const bool halfedge_uv = read_options.face_has_texcoord();
   const bool vertex_uv = !halfedge_uv && read_options.vertex_has_texcoord();
   const bool face_color = read_options.face_has_color();
+
+  // Vertex colours by vertex handle (a copied non-manifold vertex takes its original's), linear RGBA.
+  std::vector<std::array<float, 4>> vertex_colours;
+  if (!ply.colours.empty()) {
+    vertex_colours = std::move(ply.colours);
+  } else if (extension == ".obj" && read_options.vertex_has_color()) {
+    // OBJ's `v x y z r g b` as OpenMesh read them (floats); colours above 1 mean a file written in 0..255.
+    float most = 0;
+    for (const auto vh : mesh.vertices())
+      for (int c = 0; c < 3; ++c) most = std::max(most, mesh.color(vh)[c]);
+    const bool bytes = most > 1.0f;
+    if (bytes) soup.warnings.push_back(path.string() + ": vertex colours above 1: read as 0..255 sRGB");
+    auto decode = [bytes](float c) {
+      if (!bytes) return std::clamp(c, 0.0f, 1.0f);
+      const float unit = std::clamp(c / 255.0f, 0.0f, 1.0f);
+      return unit <= 0.04045f ? unit / 12.92f : std::pow((unit + 0.055f) / 1.055f, 2.4f);
+    };
+    for (const auto vh : mesh.vertices()) {
+      const auto c = mesh.color(vh);
+      vertex_colours.push_back({decode(c[0]), decode(c[1]), decode(c[2]), 1.0f});
+    }
+  }
+  // OpenMesh numbers the file's vertices first, in order; copies follow (CheckingImporter::copies) and take their
+  // original's attributes here.
+  auto fill_copies = [&](auto& per_vertex, const auto& missing) {
+    per_vertex.resize(std::max(per_vertex.size(), mesh.n_vertices()), missing);
+    for (const auto& [copy, original] : importer.copies())
+      if (original >= 0 && static_cast<std::size_t>(original) < per_vertex.size() &&
+          static_cast<std::size_t>(copy) < per_vertex.size())
+        per_vertex[copy] = per_vertex[original];
+  };
+  if (!vertex_colours.empty()) fill_copies(vertex_colours, std::array<float, 4>{1, 1, 1, 1});
+
+  // The file's normals: OBJ vn per corner (halfedge normals), PLY nx ny nz and OFF's N per vertex. Where a corner's
+  // normal is zero or not finite, the face's own normal.
+  const bool file_normals = read_options.vertex_has_normal();
+  const bool corner_normals = file_normals && extension == ".obj";
+  std::vector<OpenMesh::Vec3d> vertex_normals;
+  if (file_normals && !corner_normals) {
+    for (const auto vh : mesh.vertices()) vertex_normals.push_back(mesh.normal(vh));
+    fill_copies(vertex_normals, OpenMesh::Vec3d(0, 0, 0));
+  }
 
   // OBJ map_Kd names, by OpenMesh's texture index.
   std::map<int, std::string> texture_names;
@@ -426,13 +557,26 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
   };
 
   const bool with_uv = halfedge_uv || vertex_uv;
+  const bool with_colour = !vertex_colours.empty();
   soup.corners.reserve(mesh.n_faces() * 3);
   if (with_uv) soup.uvs.reserve(mesh.n_faces() * 3);
+  if (with_colour) soup.colors.reserve(mesh.n_faces() * 3);
+  if (file_normals) soup.normals.reserve(mesh.n_faces() * 3);
   for (const auto fh : mesh.faces()) {
     std::vector<OpenMesh::HalfedgeHandle> ring;
     for (const auto heh : mesh.fh_range(fh)) ring.push_back(heh);
     if (ring.size() < 3) continue;
     const int material = material_for(fh);
+    std::array<float, 3> face_normal{0, 0, 1};
+    if (file_normals) {
+      const auto& a = mesh.point(mesh.to_vertex_handle(ring[0]));
+      const auto& b = mesh.point(mesh.to_vertex_handle(ring[1]));
+      const auto& c = mesh.point(mesh.to_vertex_handle(ring[2]));
+      const OpenMesh::Vec3d n = OpenMesh::cross(b - a, c - a);
+      const double length = n.norm();
+      if (length > 0 && std::isfinite(length))
+        face_normal = {float(n[0] / length), float(n[1] / length), float(n[2] / length)};
+    }
     auto corner = [&](OpenMesh::HalfedgeHandle heh) {
       const auto vh = mesh.to_vertex_handle(heh);
       const auto& p = mesh.point(vh);
@@ -440,6 +584,16 @@ TriangleSoup import_openmesh(const std::filesystem::path& path, const ImportOpti
       if (with_uv) {
         const auto t = halfedge_uv ? mesh.texcoord2D(heh) : mesh.texcoord2D(vh);
         soup.uvs.push_back({t[0], 1.0f - t[1]});  // OBJ/PLY v points up; the soup's v points down
+      }
+      if (with_colour) soup.colors.push_back(vertex_colours[static_cast<std::size_t>(vh.idx())]);
+      if (file_normals) {
+        const OpenMesh::Vec3d n =
+            corner_normals ? mesh.normal(heh) : vertex_normals[static_cast<std::size_t>(vh.idx())];
+        const double length = n.norm();
+        if (length > 0 && std::isfinite(length))
+          soup.normals.push_back({float(n[0] / length), float(n[1] / length), float(n[2] / length)});
+        else
+          soup.normals.push_back(face_normal);
       }
     };
     for (std::size_t i = 1; i + 1 < ring.size(); ++i) {  // fan around the first corner

@@ -9,6 +9,7 @@ MeshData load_reference_mesh(const std::filesystem::path& path) { return referen
 MeshData reference_mesh_of(const TriangleSoup& soup) {
   MeshData mesh;
   mesh.corners = soup.corners;
+  mesh.normals = soup.normals;  // the file's own, where it has them (else MeshObject welds smooth ones)
   mesh.colours.resize(soup.corners.size());
   for (std::size_t t = 0; t < soup.triangle_count(); ++t) {
     const Material& material = soup.materials[static_cast<std::size_t>(soup.material[t])];
@@ -20,6 +21,8 @@ MeshData reference_mesh_of(const TriangleSoup& soup) {
             uv[0], uv[1], material.wrap_s, material.wrap_t);
         for (int c = 0; c < 3; ++c) colour[c] *= texel[c];
       }
+      if (soup.has_colors())  // glTF: base colour = factor x texture x COLOR_0, as the voxelizer takes it
+        for (int c = 0; c < 3; ++c) colour[c] *= soup.colors[3 * t + k][c];
       mesh.colours[3 * t + k] = colour;
     }
   }

@@ -18,7 +18,7 @@ namespace vxp::modules {
 
 struct ImageModule {
   // Bump when a field below changes: a module of another build is refused (module_loader.h).
-  static constexpr std::uint32_t kAbi = 1;
+  static constexpr std::uint32_t kAbi = 2;
   ModuleHeader header;
   void (*write_colour_image)(const FrameImages& frame, const std::filesystem::path& path);
   void (*write_aux_exr)(const FrameImages& frame, const std::filesystem::path& path);

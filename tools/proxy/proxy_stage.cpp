@@ -53,6 +53,7 @@ nlohmann::json write_proxy_sections(PackageWriter& writer, std::span<const std::
 
 nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const ProxyOptions& options) {
   std::vector<LevelProxy> proxies;
+  std::vector<SectionInfo> toc;
   {
     const PackageReader reader(package);
     Metadata metadata = read_metadata(reader);
@@ -69,11 +70,11 @@ nlohmann::json run_simplify_proxy(const std::filesystem::path& package, const Pr
     });
     write_metadata(writer, metadata);
     add_proxy_sections(writer, proxies, options);
-    writer.commit();
+    toc = writer.commit();
   }
+  // The report comes from the table of contents the writer returns, not from reading the package again.
   nlohmann::json sections = nlohmann::json::object();
-  const PackageReader written(package);
-  for (const auto& s : written.sections())
+  for (const auto& s : toc)
     if (s.kind == pkg::SectionKind::proxy_mesh || s.kind == pkg::SectionKind::level_proxy_mesh)
       sections[s.label()] = s.stored_size;
   nlohmann::json levels = level_proxies_record(options, proxies)["result"]["levels"];

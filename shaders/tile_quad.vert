@@ -1,8 +1,8 @@
 #version 450
 // Two triangles over one 8x8 tile of the screen per instance, for the passes that run only where there is
 // something (screen_tiles.glsl): tile gl_InstanceID of the screen (`tile_list` false), or of the plan's filter tiles
-// from `tile_base` (true); a tile not marked with `mark` in the list `marks` (0: drawn this frame, 1: the layer's
-// filter found voxels in it) collapses to nothing.
+// from `tile_base` (true). A tile without the mark that `marks` names (0: something was drawn in it this frame;
+// 1: this layer's filter found voxels in it) collapses to nothing.
 #include "screen_tiles.glsl"
 layout(std430, binding = BINDING_FILTER_TILES) readonly buffer FilterTiles { uvec2 filter_tiles[]; };
 uniform bool tile_list;

@@ -12,9 +12,9 @@
 // Occlusion: instances are drawn nearest first, so the G-buffer already holds what lies in front. The proxy
 // encloses the instance's voxels, so where a face lies behind the G-buffer's depth no voxel on that pixel's ray
 // beyond it can be seen: a front face there is dropped (the nearest front face behind it means every voxel is
-// hidden, and the filter starts no march), and so is a back face of an instance the eye is outside of. Back faces
-// of an instance the eye may be inside (it starts its rays at the near plane) are kept: voxels between the eye and
-// them may still be in front.
+// hidden, and the filter starts no march), and a back face of an instance the eye is outside of is moved to the
+// G-buffer's depth (below). Back faces of an instance the eye may be inside (it starts its rays at the near plane)
+// are kept: voxels between the eye and them may still be in front.
 in vec3 v_view;
 uniform bool occlusion_test;
 #include "pixel_ray.glsl"
@@ -34,12 +34,23 @@ void main() {
   float occlusion_margin = frame_instances[v_instance].camera_object.w;
   bool eye_outside = frame_instances[v_instance].ids.z != 0u;
   float depth = -v_view.z;
+  bool hidden = false;
   if (occlusion_test && (gl_FrontFacing || eye_outside)) {
     float drawn = texelFetch(gbuffer_position, pixel, 0).w;
-    if (drawn > 0.0 && depth > drawn + occlusion_margin) discard;
+    hidden = drawn > 0.0 && depth > drawn + occlusion_margin;
   }
-  instance_seen[v_instance] = 1u;
-  proxy_tiles[screen_tile(pixel)] = layer_stamp;
+  // A hidden front face is dropped. A hidden back face is moved to just behind what is drawn instead: dropped, a
+  // nearer back face of a concave proxy would end the ray's march before voxels that lie in front of what is drawn
+  // (between that face and the next entry). Alone, it proves nothing visible: it marks neither the instance nor the
+  // tile. (A pixel that keeps only such a face marches from the near plane to it, in a tile another pixel marked:
+  // the eye may be inside a coarse level's proxy, which reaches further than the plan's kProxyReach assumes.)
+  if (hidden && gl_FrontFacing) discard;
+  if (hidden) {
+    depth = texelFetch(gbuffer_position, pixel, 0).w + occlusion_margin;
+  } else {
+    instance_seen[v_instance] = 1u;
+    proxy_tiles[screen_tile(pixel)] = layer_stamp;
+  }
   const float kNone = uintBitsToFloat(0x7F800000u);
   span = gl_FrontFacing ? vec4(depth, kNone, kNone, kNone) : vec4(kNone, -depth, depth, kNone);
   instance_plus_one = uint(v_instance + 1);

@@ -63,11 +63,11 @@ TEST(BoxProxy, FinestLevelFrameEqualsTheProxyFrame) {
         depth_mismatches += std::abs(proxy.images.depth[i] - box.images.depth[i]) > 1e-3f * proxy.images.depth[i];
     }
     EXPECT_GT(covered, proxy.images.pixels() / 5) << "the scene fills the frame";
-    // Known defect, not yet understood: with each level's own (tight) proxy and the pre-pass's occlusion test,
-    // one pixel of this frame (94, 87) shows the instance behind (depth 5.07) where the box finds the one in front
-    // (4.90); with the occlusion test off the frames are identical. At most that one pixel here.
-    EXPECT_LE(id_mismatches, 1u) << "pixels whose object id differs";
-    EXPECT_LE(depth_mismatches, 1u) << "pixels whose depth differs";
+    // With the tight proxies of each level, this frame once differed at one pixel (94, 87): the pre-pass dropped a
+    // back face hidden behind what was drawn, and a nearer back face of the concave proxy ended the march before a
+    // voxel in front (proxy_prepass.frag now moves such faces to the drawn depth instead).
+    EXPECT_EQ(id_mismatches, 0u) << "pixels whose object id differs";
+    EXPECT_EQ(depth_mismatches, 0u) << "pixels whose depth differs";
     // The box's front faces lie nearer than the proxy's, so the pre-pass's occlusion test drops fewer pixels:
     // rays there find voxels that the depth test then hides.
     EXPECT_GE(box.stats.billboards, proxy.stats.billboards);

@@ -82,11 +82,13 @@ TEST(ProxySections, SimplifyProxyReplacesOnlyTheProxiesAndReportsEachLevel) {
   EXPECT_TRUE(result["levels"][7].contains("gap"));
   EXPECT_GT(result["levels"][7]["gap"]["rays_hitting"].get<int>(), 0);
   const PackageReader reader(path);
-  for (const auto& [label, bytes] : before) {
-    const auto it = std::find_if(reader.sections().begin(), reader.sections().end(),
-                                 [&](const SectionInfo& s) { return s.label() == label; });
-    ASSERT_NE(it, reader.sections().end()) << label;
-    EXPECT_EQ(stored_bytes(reader, *it), bytes) << label;
+  const std::vector<SectionInfo> sections = reader.sections();
+  for (const auto& entry : before) {
+    const std::string& label = entry.first;  // not a structured binding: C++17 lambdas cannot capture one
+    const auto it =
+        std::find_if(sections.begin(), sections.end(), [&](const SectionInfo& s) { return s.label() == label; });
+    ASSERT_NE(it, sections.end()) << label;
+    EXPECT_EQ(stored_bytes(reader, *it), entry.second) << label;
   }
   EXPECT_EQ(read_metadata(reader).stages["simplify-proxy"]["parameters"]["target_triangles"], 500);
 }

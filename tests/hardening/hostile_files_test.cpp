@@ -848,10 +848,12 @@ TEST(HostileFiles, TheWriterFillsThePaddingWithZerosAndAnUndamagedPackageVerifie
   const auto gaps = padding_of(path);
   ASSERT_FALSE(gaps.empty());
   const std::vector<SectionInfo> sections = PackageReader(path).sections();
-  for (const auto& [begin, end] : gaps) {
+  for (const auto& gap : gaps) {
+    const auto [begin, end] = gap;
     // An empty section is followed by an alignment's worth of zeros (package_writer.cpp: keeps offsets apart).
-    const bool after_empty = std::any_of(sections.begin(), sections.end(),
-                                         [&](const SectionInfo& s) { return s.stored_size == 0 && s.offset == begin; });
+    const bool after_empty = std::any_of(sections.begin(), sections.end(), [&](const SectionInfo& s) {
+      return s.stored_size == 0 && s.offset == gap.first;
+    });
     EXPECT_LT(end - begin, (after_empty ? 2 : 1) * pkg::kSectionAlignment) << "a gap wider than alignment at " << begin;
     for (std::uint64_t i = begin; i < end; ++i) ASSERT_EQ(bytes[i], std::byte{0}) << "padding byte " << i;
   }

@@ -246,6 +246,17 @@ TEST(HostileFiles, AnOffFileThatEndsEarlyOrHoldsAStrayTokenIsABadInputNamingTheE
             std::string::npos);
 }
 
+// A fuzz regression input imports as a mesh or fails with a vxp::Error that names the file; anything else fails.
+void expect_mesh_or_error_naming(const fs::path& path) {
+  try {
+    (void)import_mesh(path);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a vxp::Error: " << e.what();
+  }
+}
+
 // Every input a fuzz target crashed on (tests/fuzz/regressions/openmesh; the first byte picks the format as in
 // fuzz_mesh_openmesh) imports or is a vxp::Error naming the file.
 TEST(HostileFiles, EveryOpenMeshFuzzRegressionInputIsAMeshOrAVxpError) {
@@ -258,13 +269,7 @@ TEST(HostileFiles, EveryOpenMeshFuzzRegressionInputIsAMeshOrAVxpError) {
     ASSERT_FALSE(bytes.empty());
     const fs::path path = scratch_dir() / kNames[static_cast<unsigned char>(bytes[0]) % 4];
     write_file(path, std::vector<std::byte>(bytes.begin() + 1, bytes.end()));
-    try {
-      (void)import_mesh(path);
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "not a vxp::Error: " << e.what();
-    }
+    expect_mesh_or_error_naming(path);
     ++inputs;
   }
   EXPECT_GT(inputs, 0);
@@ -293,13 +298,7 @@ TEST(HostileFiles, EveryGltfAndDracoFuzzRegressionInputIsAMeshOrAVxpError) {
       path = scratch_dir() / "input.glb";
     }
     write_file(path, bytes);
-    try {
-      (void)import_mesh(path);
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "not a vxp::Error: " << e.what();
-    }
+    expect_mesh_or_error_naming(path);
     ++inputs;
   }
   EXPECT_GT(inputs, 0);

@@ -175,7 +175,8 @@ TEST(Interrupt, AnInterruptedBatchStopsItsConversionsAndARerunFinishesIt) {
   for (std::string line; std::getline(manifest, line);) {
     const nlohmann::json item = nlohmann::json::parse(line);
     EXPECT_NE(item["status"], "running") << line;
-    if (item["status"] == "failed") {
+    EXPECT_NE(item["status"], "failed") << line << ": an interrupted conversion is not a failed one";
+    if (item["status"] == "interrupted") {
       EXPECT_NE(item["error"].get<std::string>().find("interrupted"), std::string::npos) << line;
       ++interrupted;
     }

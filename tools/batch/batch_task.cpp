@@ -82,7 +82,8 @@ BatchItem run_batch_item(const std::filesystem::path& outdir, BatchItem item, co
     }
   } catch (const Interrupted&) {
     // Recorded, then passed on: the process ends by the signal, its package's temporary file already removed.
-    item.status = ItemStatus::failed;
+    // Interrupted, not failed: `vxp batch resume` redoes it (the input is not at fault).
+    item.status = ItemStatus::interrupted;
     item.error = item.input.string() + ": interrupted";
     item.seconds = elapsed();
     item.peak_rss_bytes = peak_rss_bytes();

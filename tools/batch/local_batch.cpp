@@ -25,7 +25,7 @@ void stop_running(const std::filesystem::path& outdir, const std::filesystem::pa
     if (it == running.end()) continue;
     BatchItem& item = items[it->second];
     running.erase(it);
-    item.status = ItemStatus::failed;
+    item.status = ItemStatus::interrupted;
     item.error = item.input.string() + ": interrupted";
     item.peak_rss_bytes = end.peak_rss_bytes;
     write_result(outdir, item);

@@ -35,8 +35,9 @@ void main() {
   bool eye_outside = frame_instances[v_instance].ids.z != 0u;
   float depth = -v_view.z;
   bool hidden = false;
+  float drawn = 0.0;
   if (occlusion_test && (gl_FrontFacing || eye_outside)) {
-    float drawn = texelFetch(gbuffer_position, pixel, 0).w;
+    drawn = texelFetch(gbuffer_position, pixel, 0).w;
     hidden = drawn > 0.0 && depth > drawn + occlusion_margin;
   }
   // A hidden front face is dropped. A hidden back face is moved to just behind what is drawn instead: dropped, a
@@ -46,7 +47,7 @@ void main() {
   // the eye may be inside a coarse level's proxy, which reaches further than the plan's kProxyReach assumes.)
   if (hidden && gl_FrontFacing) discard;
   if (hidden) {
-    depth = texelFetch(gbuffer_position, pixel, 0).w + occlusion_margin;
+    depth = drawn + occlusion_margin;
   } else {
     instance_seen[v_instance] = 1u;
     proxy_tiles[screen_tile(pixel)] = layer_stamp;

@@ -8,7 +8,14 @@
 // through and clamped into the box on the others, so no cell is skipped or visited twice and the march always
 // moves forward. It terminates on t (and on leaving the grid), never on a count of cells. Direction components
 // are nudged away from zero first (pixel_ray.glsl).
+//
+// An occupied cell is a hit when LOOKUP_MARCH_ACCEPTS(point, cell, origin, direction) holds (the filter defines
+// it as "the ray meets the voxel's surface", surface_slab.glsl); otherwise the march goes on past it.
 #include "lookup.glsl"
+
+#ifndef LOOKUP_MARCH_ACCEPTS
+#define LOOKUP_MARCH_ACCEPTS(point, cell, origin, direction) true
+#endif
 
 struct MarchHit {
   uint point;  // LOOKUP_EMPTY when the ray leaves [t_begin, t_end] without a hit
@@ -91,10 +98,13 @@ MarchHit march_lookup(vec3 origin, vec3 direction, float t_begin, float t_end) {
       continue;
     }
     if (lookup_block_has(bits, c)) {
-      hit.point = lookup_block_point(bits, c);
-      hit.cell = cell;
-      hit.t = t;
-      break;
+      uint point = lookup_block_point(bits, c);
+      if (LOOKUP_MARCH_ACCEPTS(point, cell, origin, direction)) {
+        hit.point = point;
+        hit.cell = cell;
+        hit.t = t;
+        break;
+      }
     }
     march_leave_box(P, D, inv_D, cell, ivec3(1), cell, t);
   }

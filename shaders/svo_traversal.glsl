@@ -3,7 +3,9 @@
 // an occupied child), ADVANCE (step to the next sibling) and POP (leave the parent), stopping at the
 // first occupied leaf. This is the `raytrace` baseline (DESIGN.md, "Baselines").
 //
-// Include pixel_ray.glsl before this file (for nudge_direction): embedded includes have no guards.
+// Include pixel_ray.glsl before this file (for nudge_direction): embedded includes have no guards. An occupied leaf
+// is a hit when SVO_ACCEPTS(point, cell, origin, direction) holds (raytrace.comp: the ray meets the voxel's surface,
+// surface_slab.glsl, as the SSBVB filter asks); otherwise the walk advances past it.
 //
 // The walk runs in integer cell coordinates with the ray mirrored so that every direction component is
 // positive (L&K's octant mirroring), and every decision compares ray parameters t computed by one
@@ -23,6 +25,10 @@
 
 // lod_points cells are 16-bit (GpuSvo::kMaxLevel); the stack holds one node per level.
 #define SVO_MAX_LEVEL 16
+
+#ifndef SVO_ACCEPTS
+#define SVO_ACCEPTS(point, cell, origin, direction) true
+#endif
 
 #include "gpu_contracts.glsl"
 layout(std430, binding = BINDING_SVO_NODES) readonly buffer SvoNodes { uvec2 svo_nodes[]; };  // (child_mask, first_child)
@@ -101,19 +107,23 @@ bool svo_first_hit(vec3 origin, vec3 direction, float t_begin, float t_end, out 
     uint bit = 1u << child;
     if ((parent.x & bit) != 0u) {
       uint index = parent.y + uint(bitCount(parent.x & (bit - 1u)));
-      if (level == level_count) {  // the first occupied leaf on the ray: done
-        point_id = index;
-        hit_cell = cell ^ (uvec3(mirrored) * ((1u << level) - 1u));
-        t_hit = t_min;
-        return true;
+      if (level == level_count) {  // the first occupied leaf on the ray that it accepts: done
+        uvec3 leaf = cell ^ (uvec3(mirrored) * ((1u << level) - 1u));
+        if (SVO_ACCEPTS(index, leaf, origin, d)) {
+          point_id = index;
+          hit_cell = leaf;
+          t_hit = t_min;
+          return true;
+        }
+      } else {
+        // PUSH: the ray is inside this occupied cell from t_min on; continue in the child it is in at t_min.
+        stack[level] = index;
+        parent = svo_nodes[index];
+        uvec3 mid = ((cell << 1u) + 1u) << (level_count - level - 1u);
+        cell = (cell << 1u) + uvec3(lessThanEqual(svo_plane_t(ray, mid), vec3(t_min)));
+        ++level;
+        continue;
       }
-      // PUSH: the ray is inside this occupied cell from t_min on; continue in the child it is in at t_min.
-      stack[level] = index;
-      parent = svo_nodes[index];
-      uvec3 mid = ((cell << 1u) + 1u) << (level_count - level - 1u);
-      cell = (cell << 1u) + uvec3(lessThanEqual(svo_plane_t(ray, mid), vec3(t_min)));
-      ++level;
-      continue;
     }
 
     // ADVANCE across the cell's nearest exit plane, one axis at a time: where exits tie (the ray leaves

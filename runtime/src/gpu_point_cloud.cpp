@@ -66,6 +66,7 @@ DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level, bo
   if (points.count > 0xFFFFFFFEull)
     throw_bad_input(reader.path(), section->label(), "more than 2^32 - 2 points in one level");
   points.surface.resize(records.size());
+  points.surface_offsets = !lod.surface_offsets.empty();
   for (std::size_t i = 0; i < records.size(); ++i)
     points.surface[i] = gpu_surface_word(records[i], lod.surface_offsets.empty() ? 0 : lod.surface_offsets[i]);
   // Colours and materials go to the GPU only where they differ between points.
@@ -112,7 +113,8 @@ GpuPointCloud::GpuPointCloud(const DecodedPoints& points)
     : count_(points.count),
       level_(points.level),
       uniform_srgba_(points.uniform_srgba),
-      uniform_material_(points.uniform_material) {
+      uniform_material_(points.uniform_material),
+      surface_offsets_(points.surface_offsets) {
   GLint max_texels = 0;
   glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texels);
   if (count_ > static_cast<std::uint64_t>(max_texels))
@@ -148,7 +150,7 @@ GpuPointCloud::~GpuPointCloud() {
   glDeleteBuffers(4, buffers_);
 }
 
-void GpuPointCloud::bind(const ShaderProgram& program) const {
+void GpuPointCloud::bind(const ShaderProgram& program, float surface_slab_cells) const {
   glBindTextureUnit(UNIT_POINT_SURFACE, textures_[0]);
   glBindTextureUnit(UNIT_POINT_COLOUR, textures_[1]);
   glBindTextureUnit(UNIT_POINT_MATERIAL, textures_[2]);
@@ -161,6 +163,8 @@ void GpuPointCloud::bind(const ShaderProgram& program) const {
   glUniform1ui(program.uniform("points_uniform_material"), uniform_material_);
   glUniform1f(program.uniform("cell_size"), static_cast<float>(2.0 / std::ldexp(1.0, static_cast<int>(level_))));
   glUniform1f(program.uniform("surface_offset_unit"), static_cast<float>(kSurfaceOffsetUnit));
+  const bool slabs = surface_offsets_ && level_ >= kSurfaceSlabMinLevel;
+  glUniform1f(program.uniform("surface_slab_cells"), slabs ? surface_slab_cells : 0.0f);
 }
 
 std::vector<GpuDecodedPoint> GpuPointCloud::download_decoded() const {
@@ -172,7 +176,7 @@ std::vector<GpuDecodedPoint> GpuPointCloud::download_decoded() const {
   glNamedBufferStorage(decoded, static_cast<GLsizeiptr>(count_ * sizeof(GpuDecodedPoint)), nullptr, 0);
   const ShaderProgram decode({"points_decode.comp"});
   decode.use();
-  bind(decode);
+  bind(decode, 0.0f);
   glUniform1ui(decode.uniform("point_count"), static_cast<GLuint>(count_));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_POINTS_DECODE_OUTPUT, decoded);
   glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);

@@ -200,13 +200,17 @@ std::ostream& operator<<(std::ostream& os, const FrameCheck& c) {
 
 // Renders `packages` (each with its placement) from `camera` and checks the frame against the reference.
 // `skip_start`: the reference ignores the cell that holds the eye, and depth may then be nearer than it says.
+// The reference is the cubes': the frame is drawn with whole cubes unless `surface_slab_cells` says otherwise
+// (slabs cover less than the cubes, never more: SlabsUnderTheSameRaysAddNoPixelAndNoNonFiniteValue).
 FrameCheck render_and_check(RenderMode mode, const Camera& camera,
-                            const std::vector<std::pair<fs::path, glm::dmat4>>& packages, bool skip_start = false) {
+                            const std::vector<std::pair<fs::path, glm::dmat4>>& packages, bool skip_start = false,
+                            float surface_slab_cells = 0) {
   RenderSettings settings;
   settings.width = settings.height = kSize;
   settings.mode = mode;
   settings.lod = static_cast<int>(kLevel);
   settings.stats = true;
+  settings.surface_slab_cells = surface_slab_cells;
   std::vector<std::unique_ptr<VoxelObject>> objects;
   std::vector<ReferenceObject> reference;
   Scene scene;
@@ -347,6 +351,37 @@ TEST(NumericalStress, RaysAlongCellEdgesAndDiagonalsMissNoVoxel) {
   for (const auto& [name, camera] : cameras)
     for (RenderMode mode : kModes)
       expect_sound(mode, render_and_check(mode, camera, {{box_package(), glm::dmat4(1)}}), name);
+}
+
+// The same traps with the cubes trimmed to their surface slabs (the default): no pixel that every ray of it
+// misses the cubes is covered, no value is non-finite, the march stays bounded, and the cells of the box's faces
+// (planar: their slab holds the face) cover what the cubes cover but at the box's edges and corners, where a
+// cell's plane is the mean of two or three faces and cuts the corner off.
+TEST(NumericalStress, SlabsUnderTheSameRaysAddNoPixelAndNoNonFiniteValue) {
+  GlContext context;
+  const glm::dvec3 centre = grid_centre();
+  const float slab = RenderSettings{}.surface_slab_cells;
+  ASSERT_GT(slab, 0.0f);
+  std::vector<std::pair<std::string, Camera>> cameras;
+  for (int sx : {-1, 1})
+    for (int sz : {-1, 1})
+      cameras.emplace_back("diagonal " + std::to_string(sx) + "1" + std::to_string(sz),
+                           look(centre + 2.0 * glm::dvec3(sx, 1, sz), centre, {0, 1, 0}));
+  cameras.emplace_back("on axis z", look(centre + glm::dvec3(0, 0, 3), centre, {0, 1, 0}));
+  cameras.emplace_back("eye at the centre corner", look(centre, centre + glm::dvec3(1, 1, 1), {0, 1, 0}, 90));
+  for (const auto& [name, camera] : cameras)
+    for (RenderMode mode : kModes) {
+      const FrameCheck cubes = render_and_check(mode, camera, {{box_package(), glm::dmat4(1)}});
+      const FrameCheck slabs = render_and_check(mode, camera, {{box_package(), glm::dmat4(1)}}, false, slab);
+      SCOPED_TRACE(std::string(to_string(mode)) + ", " + name);
+      std::cout << "  " << to_string(mode) << ", " << name << ", slabs: " << slabs << "\n";
+      EXPECT_EQ(slabs.non_finite, 0u) << slabs;
+      EXPECT_EQ(slabs.extra, 0u) << slabs;
+      EXPECT_LE(slabs.max_steps, 3u * (1u << kLevel) + 3u) << slabs;
+      // Edge and corner cells only: at most the box's silhouette outline and its visible edges, a few per row.
+      EXPECT_LE(slabs.missing, std::size_t(6) * kSize) << slabs;
+      EXPECT_EQ(cubes.missing, 0u) << cubes;
+    }
 }
 
 TEST(NumericalStress, GrazingRaysAlongAVoxelFaceMissNoVoxel) {

@@ -1,7 +1,8 @@
 // What a package's 2.1 sections change in a frame: each level's own proxy (level_proxy_mesh) starts and stops the
 // filter's rays closer to that level's voxels than the whole object's proxy does, for the same frame; the surface
 // offsets (surface_offsets) put each voxel's fragment on its surface plane, closer to the mesh than the cell's
-// centre plane, alike in the ssbvb and raytrace modes.
+// centre plane, and trim each cube to a slab around that plane (RenderSettings::surface_slab_cells), so the
+// silhouette and depth follow the mesh, alike in the ssbvb and raytrace modes.
 #include <gtest/gtest.h>
 
 #include "render_support.h"
@@ -48,7 +49,8 @@ std::filesystem::path without_offsets(const std::filesystem::path& package) {
 // own proxy is tightened to level 7's cells: the same voxels hit, so the same frame, in fewer steps. Level 4's
 // cells are cubes far larger than level 6's, which the whole object's proxy does not enclose (it cuts their
 // corners off: what the renderer drew before each level had its own); level 4's own proxy does, so the ssbvb
-// covers what the ray tracer, which needs no proxy, covers.
+// covers what the ray tracer, which needs no proxy, covers. Whole cubes (surface_slab_cells 0): their corners are
+// what a proxy must enclose; with slabs a ray that clips a cube marches on, so the step counts compare differently.
 TEST(LevelProxies, TheLevelsOwnProxyDrawsTheSameFrameInFewerStepsAndEnclosesCoarseCells) {
   const auto package = test::torus_package();
   GlContext context;
@@ -58,7 +60,9 @@ TEST(LevelProxies, TheLevelsOwnProxyDrawsTheSameFrameInFewerStepsAndEnclosesCoar
   const Camera camera = test::orbit_around(package, 30, 50);
   for (const int level : {7, 4}) {
     const std::string what = "level " + std::to_string(level);
-    RenderSettings own = test::test_settings(160, RenderMode::ssbvb, level), whole = own, traced = own;
+    RenderSettings own = test::test_settings(160, RenderMode::ssbvb, level);
+    own.surface_slab_cells = 0;
+    RenderSettings whole = own, traced = own;
     whole.per_level_proxy = false;
     traced.mode = RenderMode::raytrace;
     const test::RenderedFrame a = test::render_scene(scene, own, camera), b = test::render_scene(scene, whole, camera),
@@ -75,10 +79,11 @@ TEST(LevelProxies, TheLevelsOwnProxyDrawsTheSameFrameInFewerStepsAndEnclosesCoar
   }
 }
 
-// A sphere at level 6, its cells about 3 pixels wide: against its triangles, the offsets bring the depth closer
-// than the cells' centre planes do, by the same amount in both voxel modes, without moving the coverage. Measured
-// when written: mean 0.66 cells with offsets, 0.85 without (p95 2.1 both: at grazing angles the plane leaves the
-// cube and its depth is clamped to the cube, and the cubes' dilated rim dominates; issue 26's slab is not built).
+// A sphere at level 6, its cells about 3 pixels wide, drawn as whole cubes (surface_slab_cells 0): against its
+// triangles, the offsets bring the depth closer than the cells' centre planes do, by the same amount in both voxel
+// modes, without moving the coverage. Measured when written: mean 0.66 cells with offsets, 0.85 without (p95 2.1
+// both: at grazing angles the plane leaves the cube and its depth is clamped to the cube, and the cubes' dilated
+// rim dominates: what the slabs below remove).
 TEST(SurfaceOffsets, BringEachVoxelsDepthTowardsItsSurfaceAlikeInSsbvbAndRaytrace) {
   const TriangleSoup sphere = test::icosphere({0.1, 0.2, -0.1}, 1.0, 5);
   const auto package = test::converted_package("icosphere", sphere, 6);
@@ -89,7 +94,8 @@ TEST(SurfaceOffsets, BringEachVoxelsDepthTowardsItsSurfaceAlikeInSsbvbAndRaytrac
   const double cell = test::cell_size(package, 6);
   std::vector<FrameImages> by_mode;
   for (const RenderMode mode : {RenderMode::ssbvb, RenderMode::raytrace}) {
-    const RenderSettings settings = test::test_settings(192, mode, 6);
+    RenderSettings settings = test::test_settings(192, mode, 6);
+    settings.surface_slab_cells = 0;
     const FrameImages reference = test::render_mesh(mesh, settings, camera);
     const FrameImages placed = test::render_package(package, settings, camera);
     const FrameImages centred = test::render_package(centres, settings, camera);
@@ -104,4 +110,52 @@ TEST(SurfaceOffsets, BringEachVoxelsDepthTowardsItsSurfaceAlikeInSsbvbAndRaytrac
     by_mode.push_back(placed);
   }
   expect_same_frame(by_mode[0], by_mode[1], "ssbvb against raytrace");
+}
+
+// The slabs (surface_slab.glsl): a ray sees a voxel only where it passes near the voxel's surface plane inside the
+// cube, and marches on past a cube it only clips. On a sphere and a torus at levels whose cells are 3 and 1.5
+// pixels wide, against their triangles: the silhouette tighter than the cubes' and the depth within a quarter of a
+// cell on average (issue 26's goal; the cubes are about a cell off), no holes; ssbvb and raytrace cover the same
+// pixels at the same depths; a package without surface offsets (planes through the centres, which say nothing of
+// where the surface is) is drawn as whole cubes whatever the setting.
+TEST(SurfaceSlabs, TrimTheCubesToTheSurfaceAlikeInSsbvbAndRaytraceWithoutHoles) {
+  struct Case {
+    std::string name;
+    TriangleSoup soup;
+    std::uint32_t level;
+  };
+  const std::vector<Case> cases = {{"icosphere", test::icosphere({0.1, 0.2, -0.1}, 1.0, 5), 6},
+                                   {"torus", test::torus(1.0, 0.35, 96, 48), 7}};
+  GlContext context;
+  for (const Case& c : cases) {
+    const auto package = test::converted_package(c.name + "-slabs", c.soup, c.level);
+    const auto centres = without_offsets(package);
+    const MeshData mesh = reference_mesh_of(c.soup);
+    const Camera camera = test::orbit_around(package, 30, 35);
+    const double cell = test::cell_size(package, c.level);
+    std::vector<FrameImages> by_mode;
+    for (const RenderMode mode : {RenderMode::ssbvb, RenderMode::raytrace}) {
+      const RenderSettings slabs = test::test_settings(192, mode, static_cast<int>(c.level));
+      RenderSettings cubes = slabs;
+      cubes.surface_slab_cells = 0;
+      ASSERT_GT(slabs.surface_slab_cells, 0.0f);
+      const FrameImages reference = test::render_mesh(mesh, slabs, camera);
+      const FrameImages trimmed = test::render_package(package, slabs, camera);
+      const FrameImages whole = test::render_package(package, cubes, camera);
+      const FrameComparison on = compare_frames(trimmed, reference, cell), off = compare_frames(whole, reference, cell);
+      const std::string what = c.name + ", " + to_string(mode);
+      SCOPED_TRACE(what + ": slabs " + to_json(on).dump() + ", cubes " + to_json(off).dump());
+      EXPECT_GT(on.interior_pixels, 5000u);
+      EXPECT_EQ(on.hole_fraction, 0.0);
+      EXPECT_LE(on.depth_error_mean, 0.25);
+      EXPECT_LT(on.depth_error_mean, 0.5 * off.depth_error_mean);
+      EXPECT_GT(on.silhouette_iou, off.silhouette_iou + 0.01);
+      EXPECT_LT(on.test_pixels, off.test_pixels) << "the slabs trim the cubes' rim";
+      // Without offsets the setting changes nothing.
+      expect_same_frame(test::render_package(centres, slabs, camera), test::render_package(centres, cubes, camera),
+                        what + ", no offsets: slabs against cubes");
+      by_mode.push_back(trimmed);
+    }
+    expect_same_frame(by_mode[0], by_mode[1], c.name + ": ssbvb against raytrace");
+  }
 }

@@ -181,13 +181,15 @@ TEST(Streaming, ABudgetBelowTheCoarsestLevelIsAUsageError) {
   }
 }
 
-// Pages are the unit streamed: with a view of part of the object, only the pages in the view frustum are
-// loaded at its level, and the converged frame is the unlimited one.
-TEST(Streaming, OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne) {
+namespace {
+
+// OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne with surface_slab_cells `slab`.
+void only_the_pages_in_view_are_loaded(float slab) {
   const Fixture f;
   GlContext context;
   RenderSettings settings = test::test_settings(160, RenderMode::ssbvb);
   settings.lod = 8;
+  settings.surface_slab_cells = slab;
   Camera camera;
   camera.eye = {0.3, 0.2, 2.2};
   camera.target = {0.9, 0.2, 0};  // the sphere's centre is near the left edge of the view
@@ -231,4 +233,16 @@ TEST(Streaming, OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne) {
   EXPECT_LT(below.pages_resident(), below.page_count() * 7 / 10);
   EXPECT_EQ(pages_uploaded, table.pages_resident() + below.pages_resident()) << "each page uploaded once";
   EXPECT_EQ(stats.stream.pages_evicted, 0u);
+}
+
+}  // namespace
+
+// Pages are the unit streamed: with a view of part of the object, only the pages in the view frustum are
+// loaded at its level, and the converged frame is the unlimited one; no frame on the way leaves a pixel of it
+// empty (the levels standing in cover what the finer one does), with whole cubes as with surface slabs.
+TEST(Streaming, OnlyThePagesInViewAreLoadedAndTheFrameIsTheUnlimitedOne) {
+  for (const float slab : {0.0f, RenderSettings{}.surface_slab_cells}) {
+    SCOPED_TRACE("surface_slab_cells " + std::to_string(slab));
+    only_the_pages_in_view_are_loaded(slab);
+  }
 }

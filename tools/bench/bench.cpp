@@ -97,6 +97,7 @@ nlohmann::json run_bench(const BenchOptions& options, Progress* progress) {
     settings.width = width;
     settings.height = height;
     settings.lookup = options.lookup;
+    settings.surface_slab_cells = options.surface_slab_cells;
     settings.stats = true;
     Renderer renderer(settings);
     for (const View& view : views) {

@@ -30,6 +30,7 @@ struct BenchOptions {
   int warmup = 1;        // frames rendered and not timed (shader compilation, uploads)
   int repeats = 5;       // timed frames per case
   LookupBackend lookup = LookupBackend::automatic;
+  float surface_slab_cells = RenderSettings{}.surface_slab_cells;  // RenderSettings::surface_slab_cells
 
   // A preset small enough for a test on llvmpipe: 160x90, two levels, two views, two repeats.
   static BenchOptions quick(const std::filesystem::path& package, const std::filesystem::path& reference);

@@ -2,6 +2,7 @@
 // plots (scripts/plot-bench, matplotlib) and a text table.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -97,14 +98,17 @@ nlohmann::json measure_stages(const std::string& reference, const std::string& p
 void print_table(const nlohmann::json& bench) {
   std::printf("%s, %s (%s)\n", bench["machine"]["gl_renderer"].get<std::string>().c_str(),
               bench["machine"]["cpu"].get<std::string>().c_str(), bench["date"].get<std::string>().c_str());
-  std::printf("%-9s %5s %10s %11s %9s %8s %8s %9s %9s %9s %8s\n", "mode", "level", "size", "voxels", "frame ms",
-              "cpu ms", "IoU", "holes %", "depth vx", "normal °", "PSNR");
+  // Depth errors in cells of the level: the mean (what a surface's distance from the mesh is) and the RMS (which
+  // the few pixels across a depth discontinuity dominate).
+  std::printf("%-9s %5s %10s %11s %9s %8s %8s %9s %10s %9s %9s %8s\n", "mode", "level", "size", "voxels", "frame ms",
+              "cpu ms", "IoU", "holes %", "depth mean", "depth rms", "normal °", "PSNR");
   for (const auto& s : bench["summary"]) {
     const auto& e = s["error"];
-    std::printf("%-9s %5d %10s %11llu %9.2f %8.2f %8.4f %9.3f %9.3f %9.2f %8.2f\n",
+    std::printf("%-9s %5d %10s %11llu %9.2f %8.2f %8.4f %9.3f %10.3f %9.3f %9.2f %8.2f\n",
                 s["mode"].get<std::string>().c_str(), s["level"].get<int>(), s["size"].get<std::string>().c_str(),
                 s["voxels"].get<unsigned long long>(), s["frame_gpu_ms"].get<double>(), s["cpu_ms"].get<double>(),
-                e["silhouette_iou"].get<double>(), e["hole_percent"].get<double>(), e["depth_rms_voxels"].get<double>(),
+                e["silhouette_iou"].get<double>(), e["hole_percent"].get<double>(),
+                e["depth_mean_voxels"].get<double>(), e["depth_rms_voxels"].get<double>(),
                 e["normal_mean_degrees"].get<double>(), e["psnr_db"].get<double>());
   }
   std::printf("ratios (frame GPU time, same run):\n");
@@ -193,6 +197,7 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
     bool no_close_up = false, quick = false, stages = false, no_single = false, per_instance = false;
     double gpu_budget = 0, upload_budget = 64;
     int path_frames = 0;
+    float surface_slab = RenderSettings{}.surface_slab_cells;
   };
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("bench", "Measure run time against error (modes x levels x sizes x views)");
@@ -207,6 +212,9 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--warmup", o->warmup, "Untimed frames before each case")->capture_default_str();
   sub->add_option("--repeats", o->repeats, "Timed frames per case")->capture_default_str();
   sub->add_option("--lookup", o->lookup, "Lookup back end: auto, sparse or paged")->capture_default_str();
+  sub->add_option("--surface-slab", o->surface_slab,
+                  "Packages: a ray sees a voxel only within this many cells of its surface plane (0: whole cubes)")
+      ->capture_default_str();
   sub->add_flag("--quick", o->quick, "A preset that runs in seconds on llvmpipe (160x90, 2 levels, 2 views)");
   sub->add_flag("--stages", o->stages, "Also convert the reference at the package's level and report each stage");
   sub->add_option("--csv", o->csv, "Write runs.csv and summary.csv into this folder");
@@ -257,6 +265,9 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global) {
       options.modes.push_back(mode);
     }
     options.lookup = parse_lookup("--lookup", o->lookup);
+    if (!(o->surface_slab >= 0) || !std::isfinite(o->surface_slab))
+      throw Error(ErrorKind::usage, "--surface-slab must be 0 (whole cubes) or more cells");
+    options.surface_slab_cells = o->surface_slab;
     // Debian's python3 (where python3-matplotlib installs), not whichever python3 a PATH puts first.
     const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     if (!o->plot.empty() && std::system((python + " -c 'import matplotlib' 2>/dev/null").c_str()) != 0)

@@ -2,6 +2,7 @@
 // one of its baselines, and write the image (PNG/EXR), optionally the G-buffer (--aux), per-pass statistics
 // (--stats) and the error against the source mesh (--reference with --compare, packages only).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -37,6 +38,7 @@ struct RenderOptions {
   float skip_below = 0.0f;
   std::string occlusion = "on";
   std::string proxy = "level";
+  float surface_slab = RenderSettings{}.surface_slab_cells;
   double gpu_budget_mb = 0;
   double upload_budget_mb = 64;
   std::string output = "render.png";
@@ -140,6 +142,9 @@ RenderSettings settings_from(const RenderOptions& o) {
   if (o.proxy != "level" && o.proxy != "object")
     throw Error(ErrorKind::usage, "--proxy '" + o.proxy + "': expected level or object");
   s.per_level_proxy = o.proxy == "level";
+  if (!(o.surface_slab >= 0) || !std::isfinite(o.surface_slab))
+    throw Error(ErrorKind::usage, "--surface-slab must be 0 (whole cubes) or more cells");
+  s.surface_slab_cells = o.surface_slab;
   if (!(o.gpu_budget_mb >= 0) || !(o.upload_budget_mb > 0))
     throw Error(ErrorKind::usage, "--gpu-budget must be 0 (no streaming) or more, --upload-budget more than 0 (MB)");
   s.gpu_budget_bytes = static_cast<std::uint64_t>(o.gpu_budget_mb * 1048576.0);
@@ -412,6 +417,10 @@ void add_render_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--proxy", o->proxy,
                   "ssbvb: level: the pre-pass draws the proxy of the level drawn (a package's level_proxy_mesh); "
                   "object: the whole object's one proxy for every level")
+      ->capture_default_str();
+  sub->add_option("--surface-slab", o->surface_slab,
+                  "Voxel modes: a ray sees a voxel only within this many cells of its surface plane (levels with "
+                  "surface offsets); 0: the whole cube")
       ->capture_default_str();
   sub->add_option("--gpu-budget", o->gpu_budget_mb,
                   "Stream under this GPU memory budget, MB: levels' points, and lookup tables page by page, only "

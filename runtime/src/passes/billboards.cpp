@@ -62,7 +62,7 @@ const ShaderProgram& use_billboards(const FrameContext& frame, BillboardsVia via
 const GpuPointCloud& bind_points(const FrameContext& frame, const ShaderProgram& p, const PlannedInstance& instance) {
   const bool cells = frame.settings.mode == RenderMode::points;
   const GpuPointCloud& points = instance.instance->object->points(instance.level, cells);
-  points.bind(p);
+  points.bind(p, frame.settings.surface_slab_cells);
   return points;
 }
 

@@ -7,6 +7,7 @@
 
 #include "billboards.h"
 #include "vxp/runtime/gl_check.h"
+#include "vxp/runtime/gpu_point_cloud.h"
 #include "vxp/runtime/gpu_lookup_table.h"
 #include "vxp/runtime/voxel_object.h"
 
@@ -34,10 +35,13 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
   if (layer.appended_bits > 0) t.appended.clear(layer.appended_bits);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_APPENDED_BITS, t.appended.buffer);
   // The tables (uploaded on first use) and programs first: neither is the filter's time.
+  // The points too: an occupied cell is a hit only where the ray meets its surface (surface_slab.glsl).
   std::vector<const GpuLookupTable*> tables;
+  std::vector<const GpuPointCloud*> points;
   for (const PlannedGroup& g : layer.groups) {
     const PlannedInstance& first = plan.instances[g.instances.begin];
     tables.push_back(&first.instance->object->lookup(first.level, frame.settings.lookup));
+    points.push_back(&first.instance->object->points(first.level));
     frame.programs.get({"ssbvb_filter.comp"}, tables.back()->shader_defines());
   }
   frame.timer.begin("filter");
@@ -50,6 +54,7 @@ void run_ssbvb_filter(const FrameContext& frame, const PlannedLayer& layer) {
     filter.use();
     set_object_uniforms(filter, plan.view, t.width, t.height);
     lookup.bind(filter);
+    points[i]->bind(filter, frame.settings.surface_slab_cells);
     glUniform1i(filter.uniform("count_steps"), frame.settings.stats);
     glUniform1ui(filter.uniform("layer_stamp"), t.stamp);
     glUniform1i(filter.uniform("append_filled"), frame.settings.draw_filled_slots_only);

@@ -14,6 +14,8 @@ void run_svo_raytrace(const FrameContext& frame, std::uint32_t index) {
   const FrameTargets& t = frame.targets;
   const PlannedInstance& instance = frame.plan.instances[index];
   const GpuSvo& svo = instance.instance->object->svo(instance.level);
+  // The points too: an occupied leaf is a hit only where the ray meets its surface (surface_slab.glsl).
+  const GpuPointCloud& points = instance.instance->object->points(instance.level);
   const glm::ivec4& rect = instance.rect;
   frame.stats.filter_pixels += std::uint64_t(rect.z - rect.x) * (rect.w - rect.y);
   frame.timer.begin("raytrace");
@@ -23,6 +25,7 @@ void run_svo_raytrace(const FrameContext& frame, std::uint32_t index) {
   glUniform1i(p.uniform("count_steps"), frame.settings.stats);
   glUniform1ui(p.uniform("slot_instance"), index);
   svo.bind(p);
+  points.bind(p, frame.settings.surface_slab_cells);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_SSBVB_SLOTS, t.ssbvb);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_MARCH_STATS, t.march_stats);
   dispatch_over(p, rect);
@@ -40,7 +43,7 @@ void draw_voxel_resolve(const FrameContext& frame, std::uint32_t index) {
   glBindVertexArray(t.empty_vertex_array);
   frame.timer.begin("resolve");
   p.use();
-  points.bind(p);
+  points.bind(p, frame.settings.surface_slab_cells);
   set_object_uniforms(p, frame.plan.view, t.width, t.height);
   // Only the rectangle: the slots outside it may hold an earlier instance's voxels.
   glUniform1i(p.uniform("instance_base"), static_cast<GLint>(index));

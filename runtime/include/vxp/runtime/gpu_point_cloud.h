@@ -51,9 +51,16 @@ struct DecodedPoints {
   std::uint32_t uniform_srgba = 0xFFFFFFFFu;
   std::uint32_t uniform_material = 0;
   std::vector<std::uint16_t> cells;  // x, y, z, 0 per point (with_cells only)
+  bool surface_offsets = false;      // the level has them (else every plane passes through its cell's centre)
   std::string where;                 // the section, for messages
 };
 DecodedPoints decode_points(const PackageReader& reader, std::uint32_t level, bool with_cells = false);
+
+// The coarsest level drawn with surface slabs. A cell of levels 0 and 1 (one cell, eight) holds most of the
+// object, a closed surface's normals cancel in it, and its one plane says little of where the surface is: the
+// Bunny at level 0 with slabs of 0.15 cells leaves 31% of its silhouette's inside empty, at level 1 0.7%, from
+// level 2 on none (and covers it better than the cubes from level 1 on: IoU 0.73 against 0.43 at level 2).
+inline constexpr std::uint32_t kSurfaceSlabMinLevel = 2;
 
 class GpuPointCloud {
  public:
@@ -73,8 +80,12 @@ class GpuPointCloud {
   std::uint32_t level() const { return level_; }
   bool has_cells() const { return textures_[3] != 0; }
   std::uint64_t gpu_bytes() const { return bytes_; }
-  // Binds the buffer textures of point_fetch.glsl and sets its uniforms on `program` (which must be in use).
-  void bind(const ShaderProgram& program) const;
+  // Binds the buffer textures of point_fetch.glsl and sets its uniforms and surface_slab.glsl's on `program`
+  // (which must be in use): `surface_slab_cells` (RenderSettings) where the level has surface offsets and is at
+  // least kSurfaceSlabMinLevel, else 0 (the whole cube: without offsets the plane through the centre says nothing
+  // of where the surface is).
+  void bind(const ShaderProgram& program, float surface_slab_cells) const;
+  bool has_surface_offsets() const { return surface_offsets_; }
 
   // Decodes every point on the GPU and reads the float attributes back (for tests and tools; needs with_cells;
   // slow, synchronizes, allocates 64 bytes a point for the call).
@@ -86,6 +97,7 @@ class GpuPointCloud {
   std::uint64_t bytes_ = 0;
   std::uint32_t uniform_srgba_ = 0, uniform_material_ = 0;
   bool material_bytes_ = false;  // materials as 8-bit texels
+  bool surface_offsets_ = false;
   unsigned buffers_[4] = {};     // surface, colour, material, cells (0 where absent)
   unsigned textures_[4] = {};
 };

@@ -85,6 +85,12 @@ struct RenderSettings {
   // few cells from that level's voxels), or, off, the whole object's single proxy for every level (a 2.0
   // package's only one; kept to measure what the levels' own save).
   bool per_level_proxy = true;
+  // Every voxel mode: a ray sees a voxel only where it passes within this many cells of the voxel's surface plane
+  // inside its cube (surface_slab.glsl; the filter and the ray tracer march on past a cube whose slab the ray
+  // misses), so the silhouette and depth follow the surface, not the cubes. 0: the whole cube (as a level
+  // without surface offsets, and levels 0 and 1, are always drawn: kSurfaceSlabMinLevel). The default is the
+  // thinnest that opened no hole in the measurements of docs/BENCHMARKS.md, "Surface slabs".
+  float surface_slab_cells = 0.15f;
   // The proxy pre-pass tests each instance against the depth of what was drawn before it (instances are drawn
   // nearest first): hidden proxy pixels start no march. Off only to measure what it saves.
   bool occlusion_culling = true;

@@ -1,8 +1,8 @@
 #version 450
 // The `raytrace` mode (DESIGN.md, "Baselines"; the paper's Table 2 comparator): every pixel traverses
 // the sparse voxel octree from the eye (svo_traversal.glsl) with no proxy, and writes the first cell whose surface
-// it meets (surface_slab.glsl, as the filter asks) into the slot buffer the SSBVB filter fills, so the G-buffer and shading passes after it are the ones every mode
-// shares.
+// it meets (surface_slab.glsl, as the filter asks) into the slot buffer the SSBVB filter fills, so the G-buffer and
+// shading passes after it are the ones every mode shares.
 #include "pixel_ray.glsl"
 #include "surface_slab.glsl"
 #define SVO_ACCEPTS(point, cell, origin, direction) ray_meets_voxel_surface(point, cell, origin, direction)

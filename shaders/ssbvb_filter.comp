@@ -2,9 +2,9 @@
 // The voxel filter (paper 4.2.2 step 3, Listing 1): for every pixel a proxy covers, march the lookup table between
 // where the pixel's ray enters the proxy and where it leaves it for the last time, and put the first voxel whose
 // surface the ray meets (surface_slab.glsl: near its plane inside its cube) into the pixel's SSBVB slot. The proxy
-// encloses every voxel, so no voxel lies on the ray before its first entry or
-// after its last exit; between them the march skips the empty pages and blocks (a ray that leaves the proxy at a
-// concavity and enters it again crosses the gap in a few steps). Where the ray starts inside the proxy (a back
+// encloses every voxel, so no voxel lies on the ray before its first entry or after its last exit; between them
+// the march skips the empty pages and blocks (a ray that leaves the proxy at a concavity and enters it again
+// crosses the gap in a few steps). Where the ray starts inside the proxy (a back
 // face lies before every front face: the near plane cuts the proxy), or no front face is there, it starts at the
 // near plane.
 //
@@ -19,7 +19,8 @@
 // the billboard pass then draws each voxel found once, not once per pixel (DESIGN.md, "Measured on these machines").
 #include "pixel_ray.glsl"
 #include "surface_slab.glsl"
-#define LOOKUP_MARCH_ACCEPTS(point, cell, origin, direction) ray_meets_voxel_surface(point, uvec3(cell), origin, direction)
+#define LOOKUP_MARCH_ACCEPTS(point, cell, origin, direction) \
+  ray_meets_voxel_surface(point, uvec3(cell), origin, direction)
 #include "lookup_march.glsl"
 #include "march_stats.glsl"
 #include "instance_table.glsl"

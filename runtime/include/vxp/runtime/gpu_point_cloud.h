@@ -85,7 +85,6 @@ class GpuPointCloud {
   // least kSurfaceSlabMinLevel, else 0 (the whole cube: without offsets the plane through the centre says nothing
   // of where the surface is).
   void bind(const ShaderProgram& program, float surface_slab_cells) const;
-  bool has_surface_offsets() const { return surface_offsets_; }
 
   // Decodes every point on the GPU and reads the float attributes back (for tests and tools; needs with_cells;
   // slow, synchronizes, allocates 64 bytes a point for the call).

@@ -6,6 +6,7 @@ add_library(vxp_formats STATIC
   src/lod_points.cpp
   src/lod_points_codec.cpp
   src/lookup_pages.cpp
+  src/materials.cpp
   src/mapped_file.cpp
   src/metadata.cpp
   src/occupancy_code.cpp

@@ -279,7 +279,7 @@ TEST(SpecExample, TheExamplePackageReadsBackAsThePageDescribesIt) {
   const PackageReader reader(path);
   reader.verify_padding();
   EXPECT_EQ(reader.major(), 2);
-  EXPECT_EQ(reader.minor(), 1);
+  EXPECT_EQ(reader.minor(), 2);
   EXPECT_EQ(read_metadata(reader).grid.finest_level, 1u);
   const auto level1 = read_lod_level(reader, 1);
   ASSERT_EQ(level1.records.size(), 2u);

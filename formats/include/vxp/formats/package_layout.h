@@ -1,4 +1,4 @@
-// The byte layout of a .vxp package, format 2.1. formats/SPEC.md is the normative text; the constants
+// The byte layout of a .vxp package, format 2.2. formats/SPEC.md is the normative text; the constants
 // and structs here follow it field by field. All integers are little-endian.
 #pragma once
 
@@ -12,9 +12,10 @@ namespace vxp::pkg {
 
 inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'V', 'X', 'P', '\r', '\n', 0x1A, '\n'};
 // 2.0 stores lod_points and lookup pages compactly (SPEC.md, "Version history"); 1.x packages are refused.
-// 2.1 adds the optional surface_offsets sections, which a 2.0 reader skips.
+// 2.1 adds the optional surface_offsets sections, which a 2.0 reader skips; 2.2 specifies the materials section
+// (vxp/formats/materials.h), reserved before, which a 2.1 reader copies.
 inline constexpr std::uint16_t kFormatMajor = 2;
-inline constexpr std::uint16_t kFormatMinor = 1;
+inline constexpr std::uint16_t kFormatMinor = 2;
 
 inline constexpr std::uint64_t kHeaderSize = 64;
 inline constexpr std::uint64_t kTocEntrySize = 64;
@@ -27,16 +28,16 @@ inline constexpr std::uint64_t kSectionAlignment = 64;
 inline constexpr std::uint64_t kMaxZstdRatio = 32768;
 
 enum class SectionKind : std::uint32_t {
-  metadata = 1,          // JSON, UTF-8: source, bounds, object->voxel transform, stage parameters
-  svo_nodes = 2,         // per level: sparse voxel octree nodes
-  lod_points = 3,        // per level: the voxel point cloud (lod_points_codec.h)
-  page_directory = 4,    // per level: page coordinate -> bytes in lookup_pages, points of the page
-  lookup_pages = 5,      // per level: lookup table pages, each compressed on its own
-  proxy_mesh = 6,        // the enclosing proxy in normalized object space [-1,1]^3
-  materials = 7,         // JSON: material table
-  textures = 8,          // per texture: an encoded image
-  coarse_occupancy = 9,  // per level: non-empty pages and blocks, for empty-space skipping
-  surface_offsets = 10,  // per level, optional (2.1): where the surface lies in each point's cell
+  metadata = 1,           // JSON, UTF-8: source, bounds, object->voxel transform, stage parameters
+  svo_nodes = 2,          // per level: sparse voxel octree nodes
+  lod_points = 3,         // per level: the voxel point cloud (lod_points_codec.h)
+  page_directory = 4,     // per level: page coordinate -> bytes in lookup_pages, points of the page
+  lookup_pages = 5,       // per level: lookup table pages, each compressed on its own
+  proxy_mesh = 6,         // the enclosing proxy in normalized object space [-1,1]^3
+  materials = 7,          // JSON: the material table (2.2, optional; vxp/formats/materials.h)
+  textures = 8,           // per texture: an encoded image
+  coarse_occupancy = 9,   // per level: non-empty pages and blocks, for empty-space skipping
+  surface_offsets = 10,   // per level, optional (2.1): where the surface lies in each point's cell
   level_proxy_mesh = 11,  // per level, optional (2.1): the proxy that encloses that level's cells
 };
 

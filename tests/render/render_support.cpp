@@ -88,7 +88,9 @@ std::filesystem::path converted_package(const std::string& name, const TriangleS
   const VoxelGridSet grids = voxelize(soup, options, name);
   // The writer renames a complete file into place, so a test process running beside this one sees either
   // no package or a whole one.
-  write_converted_package(octree_of(grids), package_metadata(grids), {}, path);
+  ConvertOptions convert_options;
+  convert_options.materials = grids.materials;
+  write_converted_package(octree_of(grids), package_metadata(grids), convert_options, path);
   return path;
 #endif
 }

@@ -65,7 +65,7 @@ void add_extract_lod_points_command(CLI::App& app, const GlobalOptions& global) 
       const VoxelGridSet grids = read_voxel_vdb(o->input);
       report(global,
              run_extract_lod_points(octree_of(grids), package_metadata(grids), *pkg::codec_from_name(o->codec),
-                                    o->package),
+                                    o->package, kDefaultNormalBits, grids.materials),
              start, o->package);
     });
   });

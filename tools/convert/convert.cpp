@@ -20,6 +20,7 @@
 #include "tools/voxelize/surface_voxelizer.h"
 #include "tools/voxelize/voxelize.h"
 #include "vxp/formats/error.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_writer.h"
 #include "vxp/formats/proxy_mesh.h"
@@ -191,6 +192,7 @@ nlohmann::json convert_soup(const TriangleSoup& soup, const std::string& source,
   // write.
   PackageWriter writer(output);
   sections.write(writer, &times.cpu);
+  if (const auto materials = package_materials(soup); !materials.empty()) write_materials(writer, materials);
   throw_if_interrupted();
   add_proxy_sections(writer, proxies, parameters.proxy);
   write_metadata(writer, metadata);

@@ -18,6 +18,7 @@
 #include "vxp/formats/lod_points.h"
 #include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/proxy_mesh.h"
 #include "vxp/formats/surface_offsets.h"
@@ -70,6 +71,17 @@ json inspect_package(const PackageReader& reader) {
 
   out["levels"] = level_bytes(reader.sections());
 
+  if (const auto materials = read_materials(reader)) {
+    json list = json::array();
+    for (const MaterialParameters& m : *materials)
+      list.push_back({{"name", m.name},
+                      {"base_color_factor", m.base_color_factor},
+                      {"metallic", m.metallic},
+                      {"roughness", m.roughness},
+                      {"emissive", m.emissive}});
+    out["materials"] = list;
+  }
+
   if (reader.find(pkg::SectionKind::metadata)) {
     const Metadata m = read_metadata(reader);
     out["metadata"] = to_json(m);
@@ -110,6 +122,14 @@ std::string format_inspection(const json& summary) {
        << "^3), voxel size " << g["voxel_size"].dump() << ", origin " << g["origin"].dump() << "\n";
     for (auto& [stage, info] : m["stages"].items()) os << "  stage       " << stage << " " << info.dump() << "\n";
   }
+  if (summary.contains("materials"))
+    for (const auto& m : summary["materials"]) {
+      char text[160];
+      std::snprintf(text, sizeof text, "  material    %s: metallic %.3g, roughness %.3g, emissive %s, base colour %s\n",
+                    m["name"].get<std::string>().c_str(), m["metallic"].get<double>(), m["roughness"].get<double>(),
+                    m["emissive"].dump().c_str(), m["base_color_factor"].dump().c_str());
+      os << text;
+    }
   os << "\n  " << std::left;
   char line[256];
   std::snprintf(line, sizeof line, "%-22s %5s %12s %12s %6s %7s %12s\n", "section", "level", "raw", "stored", "codec",
@@ -309,6 +329,17 @@ std::uint64_t verify_package(const PackageReader& reader) {
   }
   for (std::uint32_t level : reader.levels(pkg::SectionKind::surface_offsets))
     checks += verify_surface_offsets(reader, level);
+  // Every point's material names an entry of the materials section, where there is one.
+  if (const auto materials = read_materials(reader)) {
+    for (const auto& [level, points] : points_by_level)
+      for (std::size_t i = 0; i < points.size(); ++i)
+        if (points[i].material >= materials->size())
+          throw Error(ErrorKind::bad_input, reader.where(*reader.find(pkg::SectionKind::lod_points, level)) +
+                                                ": point " + std::to_string(i) + " has material " +
+                                                std::to_string(points[i].material) + ", the materials section holds " +
+                                                std::to_string(materials->size()));
+    checks += 1;
+  }
   checks += verify_svo_nodes(reader, points_by_level);
   return checks;
 }

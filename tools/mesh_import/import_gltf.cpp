@@ -157,7 +157,7 @@ struct GltfReader {
   std::map<int, int> texture_of;   // glTF image -> soup texture (-1: unreadable)
   // What is not carried, counted so that each kind is one warning (see warn_not_carried).
   std::uint64_t points = 0, lines = 0, morphed = 0, skinned_nodes = 0;
-  std::uint64_t normal_maps = 0, occlusion_maps = 0, blended = 0;
+  std::uint64_t normal_maps = 0, occlusion_maps = 0, blended = 0, metallic_roughness_maps = 0, emissive_maps = 0;
 
   std::string where_primitive(int mesh, int primitive) const {
     return "mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive);
@@ -285,6 +285,14 @@ struct GltfReader {
     return TextureWrap::repeat;
   }
 
+  // A glTF factor that must lie in [0, 1] (metallicFactor, roughnessFactor).
+  float unit_factor(double value, const std::string& where, const char* key) const {
+    if (!(value >= 0.0 && value <= 1.0))
+      throw Error(ErrorKind::bad_input,
+                  path.string() + ": " + where + ": " + key + " " + std::to_string(value) + " is not in [0, 1]");
+    return static_cast<float>(value);
+  }
+
   int material_for(int index) {
     auto found = material_of.find(index);
     if (found != material_of.end()) return found->second;
@@ -307,6 +315,17 @@ struct GltfReader {
       }
       if (source.normalTexture.index >= 0) ++normal_maps;
       if (source.occlusionTexture.index >= 0) ++occlusion_maps;
+      if (pbr.metallicRoughnessTexture.index >= 0) ++metallic_roughness_maps;
+      if (source.emissiveTexture.index >= 0) ++emissive_maps;
+      material.metallic = unit_factor(pbr.metallicFactor, where, "metallicFactor");
+      material.roughness = unit_factor(pbr.roughnessFactor, where, "roughnessFactor");
+      for (int c = 0; c < 3 && static_cast<std::size_t>(c) < source.emissiveFactor.size(); ++c) {
+        const double e = source.emissiveFactor[c];
+        if (!(e >= 0.0) || !std::isfinite(e))
+          throw Error(ErrorKind::bad_input, path.string() + ": " + where + ": emissiveFactor " + std::to_string(e) +
+                                                " is not a finite number >= 0");
+        material.emissive[c] = static_cast<float>(e);
+      }
       const int tex = pbr.baseColorTexture.index;
       if (tex >= 0) {
         if (static_cast<std::size_t>(tex) >= model.textures.size()) {
@@ -329,6 +348,7 @@ struct GltfReader {
     } else {
       material.name = "default";
     }
+    material.metallic_roughness = true;  // glTF's default material is metallic-roughness too (metallic 1, rough 1)
     soup.materials.push_back(material);
     return material_of[index] = static_cast<int>(soup.materials.size()) - 1;
   }
@@ -608,6 +628,15 @@ struct GltfReader {
       soup.warnings.push_back(file +
                               count(occlusion_maps, "material has an occlusion map", "materials have occlusion maps") +
                               ", not carried");
+    if (metallic_roughness_maps > 0)
+      soup.warnings.push_back(file +
+                              count(metallic_roughness_maps, "material has a metallic-roughness texture",
+                                    "materials have metallic-roughness textures") +
+                              ", not carried: its metallicFactor and roughnessFactor alone are used");
+    if (emissive_maps > 0)
+      soup.warnings.push_back(
+          file + count(emissive_maps, "material has an emissive texture", "materials have emissive textures") +
+          ", not carried: its emissiveFactor alone is used");
     if (blended > 0)
       soup.warnings.push_back(file + count(blended, "material is", "materials are") +
                               " alphaMode BLEND: voxels are opaque, so it is cut out as MASK at alpha 0.5");

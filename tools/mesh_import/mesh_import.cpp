@@ -39,4 +39,22 @@ TriangleSoup import_mesh(const std::filesystem::path& path, const ImportOptions&
   return soup;
 }
 
+std::vector<MaterialParameters> package_materials(const TriangleSoup& soup) {
+  std::vector<MaterialParameters> out;
+  if (std::none_of(soup.materials.begin(), soup.materials.end(),
+                   [](const Material& m) { return m.metallic_roughness; }))
+    return out;
+  for (const Material& m : soup.materials) {
+    MaterialParameters p;
+    p.name = m.name;
+    p.base_color_factor = {m.base_color_factor[0], m.base_color_factor[1], m.base_color_factor[2], m.base_alpha};
+    for (float& c : p.base_color_factor) c = std::clamp(c, 0.0f, 1.0f);
+    p.metallic = m.metallic;
+    p.roughness = m.roughness;
+    p.emissive = m.emissive;
+    out.push_back(p);
+  }
+  return out;
+}
+
 }  // namespace vxp

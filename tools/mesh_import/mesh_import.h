@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "vxp/formats/materials.h"
+
 namespace vxp {
 
 // How texture coordinates outside [0, 1] are folded back (glTF sampler wrap modes).
@@ -55,6 +57,13 @@ struct Material {
   float base_alpha = 1.0f;  // baseColorFactor[3]
   AlphaMode alpha_mode = AlphaMode::opaque;
   float alpha_cutoff = 0.5f;  // glTF alphaCutoff (MASK): a point is opaque where alpha >= alpha_cutoff
+  // glTF's metallic-roughness parameters (3.9.2; glTF defaults where the file leaves them out). Formats without
+  // them (OBJ, PLY, STL, OFF) leave `metallic_roughness` false: their packages carry no materials section and
+  // are shaded with the renderer's plain model.
+  bool metallic_roughness = false;
+  float metallic = 1.0f;                   // metallicFactor, [0, 1]
+  float roughness = 1.0f;                  // roughnessFactor, [0, 1]
+  std::array<float, 3> emissive{0, 0, 0};  // emissiveFactor, linear
 };
 
 // What the importer dropped or replaced, so the caller can say so (each is also a line in `warnings`).
@@ -82,6 +91,11 @@ struct TriangleSoup {
   bool has_colors() const { return !colors.empty(); }
   bool has_normals() const { return !normals.empty(); }
 };
+
+// The package's material table of `soup` (vxp/formats/materials.h): one entry per soup material, in order, when
+// its materials are glTF metallic-roughness ones; empty otherwise (the package then has no materials section, and
+// the renderer shades with its plain model).
+std::vector<MaterialParameters> package_materials(const TriangleSoup& soup);
 
 struct ImportOptions {
   // A base-colour texture applied to every material that has none (for meshes such as an OBJ without

@@ -11,6 +11,7 @@
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points.h"
 #include "vxp/formats/lod_points_codec.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
 #include "vxp/version.h"
@@ -72,11 +73,15 @@ nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, co
 }
 
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
-                                      const std::filesystem::path& package, unsigned normal_bits) {
-  const std::vector<pkg::SectionKind> owned = {pkg::SectionKind::lod_points, pkg::SectionKind::surface_offsets};
+                                      const std::filesystem::path& package, unsigned normal_bits,
+                                      std::span<const MaterialParameters> materials) {
+  const std::vector<pkg::SectionKind> owned = {pkg::SectionKind::lod_points, pkg::SectionKind::surface_offsets,
+                                               pkg::SectionKind::materials};
   metadata.stages["extract-lod-points"] = lod_points_record(codec, normal_bits);
-  const auto toc =
-      update_package(package, metadata, owned, [&](PackageWriter& w) { write_lod_points(w, svo, codec, normal_bits); });
+  const auto toc = update_package(package, metadata, owned, [&](PackageWriter& w) {
+    write_lod_points(w, svo, codec, normal_bits);
+    if (!materials.empty()) write_materials(w, materials);
+  });
   return {{"stage", "extract-lod-points"}, {"sections", section_sizes(toc, owned)}};
 }
 
@@ -102,6 +107,7 @@ nlohmann::json write_converted_package(const SparseVoxelOctree& svo, Metadata me
   timed("octree sections", [&] {
     append_octree(sections, svo, {.normal_bits = options.normal_bits});
     sections.write(writer);
+    if (!options.materials.empty()) write_materials(writer, options.materials);
   });
   timed("simplify-proxy", [&] {
     std::vector<std::span<const std::uint64_t>> cells;

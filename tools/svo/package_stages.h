@@ -17,6 +17,7 @@
 #pragma once
 
 #include <filesystem>
+#include <span>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +28,7 @@
 #include "tools/lookup/bake_lookup.h"
 #include "tools/proxy/proxy_stage.h"
 #include "tools/voxelize/voxelize.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
 
 namespace vxp {
@@ -41,9 +43,11 @@ SparseVoxelOctree octree_of(const VoxelGridSet& grids);
 
 // Each returns what it wrote: {"stage", "sections": {label: stored bytes}, ...}.
 nlohmann::json run_build_svo(const SparseVoxelOctree& svo, Metadata metadata, const std::filesystem::path& package);
-// `normal_bits`: per octahedral component at rest (lod_points_codec.h).
+// `normal_bits`: per octahedral component at rest (lod_points_codec.h). The stage owns the materials section too
+// (the points' material indices name its entries): written where `materials` is not empty, dropped otherwise.
 nlohmann::json run_extract_lod_points(const SparseVoxelOctree& svo, Metadata metadata, pkg::Codec codec,
-                                      const std::filesystem::path& package, unsigned normal_bits = kDefaultNormalBits);
+                                      const std::filesystem::path& package, unsigned normal_bits = kDefaultNormalBits,
+                                      std::span<const MaterialParameters> materials = {});
 
 // The stages' metadata records.
 nlohmann::json build_svo_record();
@@ -54,6 +58,7 @@ struct ConvertOptions {
   unsigned normal_bits = kDefaultNormalBits;  // lod_points normals at rest (lod_points_codec.h)
   LookupOptions lookup;
   ProxyOptions proxy;
+  std::vector<MaterialParameters> materials;  // the materials section (VoxelGridSet::materials); empty: none
 };
 // convert's package in one write from an octree built in memory: metadata, svo_nodes, lod_points and
 // surface_offsets, the lookup tables of every level and the proxy. Returns per stage {"stage", "seconds"}, in

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <fstream>
 
+#include <span>
+
 #include <openvdb/io/File.h>
 
 #include "tools/common/atomic_output.h"
@@ -100,6 +102,11 @@ void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& set)
   meta.insertMeta("vxp_source", openvdb::StringMetadata(set.source));
   meta.insertMeta("vxp_parameters", openvdb::StringMetadata(set.parameters.dump()));
   meta.insertMeta("vxp_albedo_space", openvdb::StringMetadata("linear"));
+  if (!set.materials.empty()) {
+    const auto text = encode_materials(set.materials);
+    meta.insertMeta("vxp_materials",
+                    openvdb::StringMetadata(std::string(reinterpret_cast<const char*>(text.data()), text.size())));
+  }
   meta.insertMeta("vxp_uv_convention", openvdb::StringMetadata("glTF: origin at the image's top-left, v down"));
 
   write_atomically(path, [&](const std::filesystem::path& temporary) {
@@ -148,6 +155,15 @@ VoxelGridSet read_voxel_vdb(const std::filesystem::path& path) {
   const std::string parameters = find_meta<std::string>(*meta, path, "vxp_parameters");
   set.parameters = nlohmann::json::parse(parameters, nullptr, false);
   if (set.parameters.is_discarded()) throw_bad_input(path, "metadata 'vxp_parameters'", "not JSON");
+  if ((*meta)["vxp_materials"]) {  // optional: a source without glTF materials has none
+    const std::string text = find_meta<std::string>(*meta, path, "vxp_materials");
+    const auto bytes = std::as_bytes(std::span(text.data(), text.size()));
+    const auto parsed = nlohmann::json::parse(text, nullptr, false);
+    const std::uint64_t count = parsed.is_object() && parsed.contains("materials") && parsed["materials"].is_array()
+                                    ? parsed["materials"].size()
+                                    : 0;
+    set.materials = decode_materials(bytes, count, path.string() + ": metadata 'vxp_materials'");
+  }
   return set;
 }
 

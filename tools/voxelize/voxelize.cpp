@@ -78,6 +78,7 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
   const SurfaceVoxelizer voxelizer(soup, options, source);
   const UniformAttributes& uniform = voxelizer.uniform();
   VoxelGridSet result;
+  result.materials = package_materials(soup);
   result.surface = openvdb::MaskGrid::create(false);
   result.normal = openvdb::Vec3SGrid::create(openvdb::Vec3f(0.0f));
   result.uv = openvdb::Vec3SGrid::create(openvdb::Vec3f(0.0f));

@@ -7,20 +7,23 @@
 // cell boundaries) are decided exactly, others to within double rounding (about 1e-12 voxels).
 //
 // Per voxel attributes, from the parts of the triangles inside the closed cell (Sutherland-Hodgman clipping):
-// - normal: the area-weighted mean of the unit normals of those parts (the triangle's winding gives its side).
+// - normal: the area-weighted mean of the unit normals of those parts: the file's own normals (glTF NORMAL, OBJ vn,
+//   PLY nx ny nz) interpolated at the part's centroid where it has them, as the mesh reference draws them, else
+//   the triangle's normal (its winding gives its side).
 //   Where the parts nearly cancel (|sum of area-weighted normals| < 1/4 of their total area: the two sides of a
 //   thin sheet, or a sharp fold, share the voxel), the normal of the largest part is used instead, so the voxel
 //   shows one side rather than a meaningless average. A cell touched only along an edge or at a point (zero
 //   area inside) weighs those parts equally: the mean unit normal of the triangles touching it (and the mean of
 //   their colours and centroids), the same test for cancelling sides.
 // - uv: the texture coordinates at the centroid of the largest part (never averaged: that would mix uv charts
-//   across seams). glTF convention, v down.
+//   across seams); where materials differ, the largest part of the voxel's material. glTF convention, v down.
 // - albedo: the area-weighted mean, in linear RGB, of (material factor x texture sampled bilinearly at the uv of
 //   each part's centroid x the vertex colour interpolated there), glTF's base colour.
 // A material with alpha mode MASK keeps only the parts that are opaque somewhere: alpha (factor x texture x vertex
 // colour) at or above the cutoff at the part's centroid or at one of its vertices; a voxel is set only where such
 // a part touches it, and only those parts give it attributes.
-// - material: the material of the largest part.
+// - material: the material covering most of the cell: the largest sum of its parts' areas (a cell met only along
+//   edges or at points: the most parts), never a blend; ties go to the material met first in triangle order.
 // - centroid (where the surface lies in the cell, for sub-voxel accuracy): the area-weighted centroid of the
 //   parts (zero area: the mean of their centroids), relative to the cell's centre, in voxels.
 // Ties between parts are broken by triangle order, so the result is deterministic.
@@ -50,6 +53,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/mesh_import/mesh_import.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
 
 namespace vxp {
@@ -98,6 +102,9 @@ struct VoxelGridSet {
   // Where the surface lies in each voxel (see above), relative to the voxel's centre, in voxels; files
   // written before it existed have none (null).
   openvdb::Vec3SGrid::Ptr centroid;
+  // The source's glTF metallic-roughness materials, indexed as `material` is (package_materials, mesh_import.h); empty
+  // for a source without them.
+  std::vector<MaterialParameters> materials;
 };
 
 // The padded bounding cube at `level`: voxel size = longest side / (2^level - 2.5), centred on the bounds, so
@@ -115,7 +122,7 @@ VoxelGridSet voxelize(const TriangleSoup& soup, const VoxelizeOptions& options, 
 // Writes the grid set (the centroid grid too, where there is one) as an OpenVDB file (atomically: a temporary beside
 // `path`, renamed when complete) with file metadata vxp_level (int), vxp_origin (vec3d), vxp_voxel_size (double),
 // vxp_bounds_min/max (vec3d), vxp_source (string), vxp_parameters (JSON string), vxp_albedo_space = "linear",
-// vxp_uv_convention.
+// vxp_uv_convention, and vxp_materials (the materials section's JSON) where there are materials.
 void write_voxel_vdb(const std::filesystem::path& path, const VoxelGridSet& grids);
 
 // Adds to grids.surface every voxel that the exterior cannot reach: the exterior is flooded from the grid's

@@ -13,7 +13,7 @@ namespace vxp::modules {
 
 struct GltfModule {
   // Bump when a field below changes: a module of another build is refused (module_loader.h).
-  static constexpr std::uint32_t kAbi = 2;
+  static constexpr std::uint32_t kAbi = 3;
   ModuleHeader header;
   TriangleSoup (*import_gltf)(const std::filesystem::path& path, const ImportOptions& options);
 };

@@ -1,7 +1,7 @@
 # The voxelize stage: mesh import, conservative surface voxelization, the .vdb file, the CLI command.
 vxp_add_test(voxelize_tests LABEL voxelize
   SOURCES analytic_meshes.cpp coverage_test.cpp exactness_test.cpp invariance_test.cpp normal_test.cpp
-          import_test.cpp colour_test.cpp vertex_colour_test.cpp alpha_mask_test.cpp not_carried_test.cpp gltf_test.cpp
+          import_test.cpp colour_test.cpp vertex_colour_test.cpp alpha_mask_test.cpp material_majority_test.cpp voxel_normals_test.cpp not_carried_test.cpp gltf_test.cpp
           file_normals_test.cpp vdb_file_test.cpp cli_voxelize_test.cpp solid_test.cpp
   LIBS vxp_voxelize vxp_mesh_import vxp_render_tools vxp_openimageio TBB::tbb OpenVDB::openvdb
        nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF draco::draco)

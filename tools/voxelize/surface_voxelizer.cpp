@@ -67,9 +67,53 @@ static_assert(sizeof(Accumulator) == 64);
 // float's smallest normal number, so sums of it stay exact in relative terms.
 constexpr float kTouch = 1e-30f;
 
+// The materials of one voxel's parts, for the material that covers most of it (voxelize.h): per material the
+// summed weight of its parts, and its largest part's uv (so that uv and material come from the same part). Kept
+// only where materials differ between triangles. Four materials meet in a cell at most in practice; a fifth
+// takes the slot of the lightest one if its part alone outweighs that slot, so the choice stays deterministic.
+struct MaterialTally {
+  static constexpr int kSlots = 4;
+  struct Slot {
+    std::int32_t material;
+    float weight;     // sum of its parts' weights (area + kTouch)
+    float best_area;  // its largest part
+    glm::vec2 best_uv;
+  };
+  Slot slots[kSlots];
+  int count;
+
+  void add(std::int32_t material, float weight, float area, const glm::vec2& uv) {
+    for (int i = 0; i < count; ++i)
+      if (slots[i].material == material) {
+        slots[i].weight += weight;
+        if (area > slots[i].best_area) {
+          slots[i].best_area = area;
+          slots[i].best_uv = uv;
+        }
+        return;
+      }
+    if (count < kSlots) {
+      slots[count++] = {material, weight, area, uv};
+      return;
+    }
+    int lightest = 0;
+    for (int i = 1; i < kSlots; ++i)
+      if (slots[i].weight < slots[lightest].weight) lightest = i;
+    if (weight > slots[lightest].weight) slots[lightest] = {material, weight, area, uv};
+  }
+  // The heaviest slot; the first of equal ones (the material met first in triangle order).
+  const Slot& majority() const {
+    int best = 0;
+    for (int i = 1; i < count; ++i)
+      if (slots[i].weight > slots[best].weight) best = i;
+    return slots[best];
+  }
+};
+
 struct Scratch {
-  std::vector<Accumulator> cells;   // indexed by the local Morton code
-  std::vector<std::uint64_t> used;  // a bit per cell
+  std::vector<Accumulator> cells;      // indexed by the local Morton code
+  std::vector<MaterialTally> tallies;  // the same, where materials differ (else empty)
+  std::vector<std::uint64_t> used;     // a bit per cell
 };
 
 // Barycentric coordinates (of corners 1 and 2) of a point in the triangle's plane.
@@ -175,9 +219,11 @@ struct SurfaceVoxelizer::Impl {
   std::vector<std::uint64_t> pairs;  // tile Morton code << 32 | triangle, sorted
   VoxelizeStats stats;
   bool has_uvs = false;
-  bool needs_uv = false;      // uv is not uniform
-  bool needs_colour = false;  // albedo is not uniform
-  bool has_colors = false;    // the soup has vertex colours
+  bool needs_uv = false;        // uv is not uniform
+  bool needs_colour = false;    // albedo is not uniform
+  bool needs_material = false;  // material is not uniform
+  bool has_colors = false;      // the soup has vertex colours
+  bool has_normals = false;     // the soup has the file's own normals
   std::atomic<std::uint64_t> pairs_done{0}, voxels{0}, thin_sheets{0};
   tbb::enumerable_thread_specific<Scratch> scratch;
 
@@ -292,7 +338,9 @@ SurfaceVoxelizer::SurfaceVoxelizer(const TriangleSoup& soup, const VoxelizeOptio
   im.has_uvs = soup.has_uvs();
   im.needs_uv = !uniform_.uv;
   im.needs_colour = !uniform_.albedo;
+  im.needs_material = !uniform_.material;
   im.has_colors = soup.has_colors();
+  im.has_normals = soup.has_normals();
 }
 
 SurfaceVoxelizer::~SurfaceVoxelizer() { delete impl_; }
@@ -311,6 +359,7 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
   Impl& im = *impl_;
   const TriangleSoup& soup = im.soup;
   Scratch& scratch = im.scratch.local();
+  if (im.needs_material && scratch.tallies.size() != scratch.cells.size()) scratch.tallies.resize(scratch.cells.size());
   const int tile = 1 << tile_bits_;
   const glm::u32vec3 tile_coord = morton_decode(tile_code(g));
   const glm::ivec3 tile_lo = glm::ivec3(tile_coord) * tile;
@@ -320,7 +369,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
   // One part of a triangle in a cell: `area` in voxel^2, `centroid` in voxel coordinates.
   auto accumulate = [&](const PreparedTriangle& p, std::uint32_t triangle, const glm::ivec3& voxel, double area,
                         const glm::dvec3& centroid, const glm::vec2* uv, const glm::vec4* colors,
-                        const Material& material, const Texture* texture) {
+                        const glm::vec3* normals, std::int32_t material_id, const Material& material,
+                        const Texture* texture) {
     const glm::ivec3 local = voxel - tile_lo;
     const std::uint32_t index = kSpread[local.x] | kSpread[local.y] << 1 | kSpread[local.z] << 2;
     Accumulator& acc = scratch.cells[index];
@@ -329,16 +379,25 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
       word |= std::uint64_t(1) << (index & 63);
       acc = Accumulator{};
       acc.best_area = -1;
+      if (im.needs_material) scratch.tallies[index].count = 0;
     }
     const float a = static_cast<float>(area);
     const float weight = a + kTouch;
-    acc.normal += weight * glm::vec3(p.unit_normal);
-    acc.weight += weight;
-    acc.centroid += weight * glm::vec3(centroid - glm::dvec3(voxel));
     glm::vec2 part_uv(0.0f);
     const bool vertex_colour = im.needs_colour && colors;
     glm::dvec2 b(0.0);
-    if (im.needs_uv || texture || vertex_colour) b = barycentric(p, centroid);  // of the part's centroid
+    if (im.needs_uv || texture || vertex_colour || normals) b = barycentric(p, centroid);  // of the part's centroid
+    // The file's own normal interpolated at the part's centroid where it has them (what the reference draws),
+    // else the triangle's (its winding's) normal.
+    glm::vec3 part_normal(p.unit_normal);
+    if (normals) {
+      const glm::vec3 n = interpolate(normals, b);
+      const float length = glm::length(n);
+      if (length > 1e-6f && std::isfinite(length)) part_normal = n / length;
+    }
+    acc.normal += weight * part_normal;
+    acc.weight += weight;
+    acc.centroid += weight * glm::vec3(centroid - glm::dvec3(voxel));
     if (im.needs_uv || texture) part_uv = interpolate(uv, b);
     if (im.needs_colour) {
       glm::vec3 color(material.base_color_factor[0], material.base_color_factor[1], material.base_color_factor[2]);
@@ -354,6 +413,7 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
       acc.best = triangle;
       acc.best_uv = part_uv;
     }
+    if (im.needs_material) scratch.tallies[index].add(material_id, weight, a, part_uv);
   };
 
   for (std::size_t pi = tile_starts_[g]; pi < tile_starts_[g + 1]; ++pi) {
@@ -374,6 +434,13 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
         colors[k] = {c[0], c[1], c[2], c[3]};
       }
     const glm::vec4* corner_colors = im.has_colors ? colors : nullptr;
+    glm::vec3 file_normals[3];
+    if (im.has_normals)
+      for (int k = 0; k < 3; ++k) {
+        const auto& n = soup.normals[3 * p.source + k];
+        file_normals[k] = {n[0], n[1], n[2]};
+      }
+    const glm::vec3* corner_normals = im.has_normals ? file_normals : nullptr;
     // MASK: a part counts only if it is opaque somewhere (voxelize.h): alpha at its centroid or a vertex.
     const bool masked = material.alpha_mode == AlphaMode::mask;
     const Texture* alpha_texture = masked && material.texture >= 0 && !soup.textures[material.texture].alpha.empty()
@@ -437,7 +504,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
             area_and_centroid(part, n, area, centroid);
             if (part.n == 0) centroid = glm::clamp(p.v[0] - corner, 0.0, 1.0);
             if (!opaque_part(part, centroid + corner, corner)) continue;
-            accumulate(p, triangle, voxel, area, centroid + corner, uv, corner_colors, material, texture);
+            accumulate(p, triangle, voxel, area, centroid + corner, uv, corner_colors, corner_normals, material_id,
+                       material, texture);
           }
         }
       continue;
@@ -501,7 +569,8 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
                 centroid = glm::clamp(p.v[0], glm::dvec3(voxel), glm::dvec3(voxel) + 1.0);  // met by the test alone
               }
               if (opaque_part(*piece, centroid, glm::dvec3(0.0)))
-                accumulate(p, triangle, voxel, area, centroid, uv, corner_colors, material, texture);
+                accumulate(p, triangle, voxel, area, centroid, uv, corner_colors, corner_normals, material_id, material,
+                           texture);
               if (c < c1) rest_w = cells.apply(rest_w, w, c + 1, false);
             }
           }
@@ -537,6 +606,11 @@ void SurfaceVoxelizer::voxelize_tile(std::size_t g, std::vector<SurfaceVoxel>& o
       voxel.albedo = im.needs_colour ? color : uniform_albedo;
       voxel.uv = acc.best_uv;
       voxel.material = soup.material.empty() ? 0 : soup.material[best.source];
+      if (im.needs_material) {  // the material covering most of the cell, and its largest part's uv
+        const MaterialTally::Slot& majority = scratch.tallies[index].majority();
+        voxel.material = majority.material;
+        voxel.uv = majority.best_uv;
+      }
       voxel.centroid = glm::clamp(centroid, 0.0f, 1.0f) - 0.5f;
       out.push_back(voxel);
       ++count;

@@ -1,6 +1,7 @@
 # vxp_runtime: loads packages and renders them with OpenGL 4.5 (headless through EGL).
 add_library(vxp_runtime STATIC
   src/camera.cpp
+  src/frame_materials.cpp
   src/frame_plan.cpp
   src/frame_targets.cpp
   src/gl_context.cpp

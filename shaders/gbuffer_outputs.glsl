@@ -4,13 +4,20 @@
 //   2 normal   RGBA16F  view-space unit normal, w = what drew it: 1 voxel, 0.5 triangle, 0 nothing
 //   3 object   R32UI    the object id of the instance or mesh (0xFFFFFFFF nothing): picking, per-object shading
 //   4 smoothing RG32F   voxels: Eq. 1's distance unit and depth tolerance of their instance (0 elsewhere)
+//   5 material R32UI    the slot in the frame's material table (runtime/src/frame_materials.h): the object's
+//                       material base plus the point's (or triangle's) material; NO_MATERIAL: the plain model
 // The stencil says the same as normal.w (2 voxel, 1 triangle) for the passes that test it (paper 5.3).
+#include "gpu_contracts.glsl"
 layout(location = 0) out vec4 gbuffer_albedo;
 layout(location = 1) out vec4 gbuffer_position;
 layout(location = 2) out vec4 gbuffer_normal;
 layout(location = 3) out uint gbuffer_object;
 layout(location = 4) out vec2 gbuffer_smoothing;
+layout(location = 5) out uint gbuffer_material;
 uniform uint object_id;
+
+// The G-buffer's material slot of material `id` of an object whose table starts at `base`.
+uint gbuffer_material_slot(uint base, uint id) { return base == NO_MATERIAL ? NO_MATERIAL : base + id; }
 
 const float GBUFFER_VOXEL = 1.0;
 const float GBUFFER_TRIANGLE = 0.5;

@@ -25,17 +25,20 @@
 #define BINDING_PROXY_TILES 17           // screen_tiles.glsl: tiles a layer's proxy covers (its stamp)
 #define BINDING_HIT_TILES 18             // screen_tiles.glsl: tiles where a layer's filter found voxels (its stamp)
 #define BINDING_DRAWN_TILES 19           // screen_tiles.glsl: tiles the G-buffer got anything in this frame
+#define BINDING_FRAME_MATERIALS 20       // deferred_shading.frag: the frame's material table (FrameMaterial)
 
 // Texture units.
 #define UNIT_GBUFFER_FIRST 0   // the screen-space passes' G-buffer inputs: 0 normals (smoothing), albedo (shading)
 #define UNIT_GBUFFER_POSITION 1
 #define UNIT_GBUFFER_THIRD 2   // smoothing: its parameters; shading: the smoothed normals
 #define UNIT_GBUFFER_OBJECT 3  // smoothing: the object ids
+#define UNIT_GBUFFER_MATERIAL 3  // shading: the material slots
 #define UNIT_POINT_SURFACE 3   // point_fetch.glsl: the level's points, buffer textures
 #define UNIT_POINT_COLOUR 4
 #define UNIT_POINT_MATERIAL 5
 #define UNIT_POINT_CELLS 6
 #define UNIT_LOOKUP_BLOCKS 7   // lookup.glsl (sparse): the block texture
+#define UNIT_MESH_TEXTURE 8    // mesh.frag: the base-colour texture (and alpha) of the triangles drawn
 
 // Image units.
 #define IMAGE_PROXY_SPAN 0      // the pre-pass targets the filter reads: entry and exit depth
@@ -47,6 +50,7 @@
 #define MARCH_STATS_BYTES 32      // march_stats.glsl MarchStats
 #define DECODED_POINT_BYTES 64    // points_decode.comp DecodedPoint
 #define SLOT_BYTES 16             // an SSBVB slot: point, instance, cell (x | y << 16, z)
+#define FRAME_MATERIAL_BYTES 32   // deferred_shading.frag FrameMaterial
 
 // The filter dispatch is (min(tiles, FILTER_TILES_PER_ROW), rows) work groups of 8x8 pixels.
 #define FILTER_TILES_PER_ROW 32768
@@ -54,6 +58,8 @@
 
 // The empty slot and the empty lookup cell.
 #define EMPTY_POINT 0xFFFFFFFFu
+// A G-buffer material slot (and an object's material base) for what has no material table: the plain model.
+#define NO_MATERIAL 0xFFFFFFFFu
 // Cells of a lookup block (4^3, a Morton run).
 #define LOOKUP_BLOCK_CELLS 64
 

@@ -11,7 +11,8 @@ struct FrameInstance {
   ivec4 rect;            // the screen rectangle [xy, zw) its passes stay inside
   vec4 smoothing;        // x: Eq. 1's distance unit (its bounding radius), y: the smoothing's depth tolerance
   uvec4 ids;             // x: object id; y: first bit of its points in the appended-point bits (~0: none);
-                         // z: 1 where the eye is outside the proxy (its back faces may be occlusion-tested)
+                         // z: 1 where the eye is outside the proxy (its back faces may be occlusion-tested);
+                         // w: its object's first slot in the frame's material table (NO_MATERIAL: none)
 };
 layout(std430, binding = BINDING_FRAME_INSTANCES) readonly buffer FrameInstances { FrameInstance frame_instances[]; };
 

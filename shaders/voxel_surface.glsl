@@ -17,13 +17,14 @@ struct VoxelPlacement {
   uint object_id;
   vec3 tint;       // linear, multiplies the point's colour
   vec2 smoothing;  // Eq. 1's distance unit and depth tolerance
+  uint material_base;  // its object's first slot in the frame's material table (NO_MATERIAL: none)
 };
 
 // Instance `i` of the frame's instance table.
 VoxelPlacement placement_of(uint i) {
   FrameInstance instance = frame_instances[i];
   return VoxelPlacement(instance.model_view, instance.normal_to_view, instance.ids.x, instance.tint.rgb,
-                        instance.smoothing.xy);
+                        instance.smoothing.xy, instance.ids.w);
 }
 
 // Writes the G-buffer for point `p` of `placement` at this fragment, whose pixel ray in the placement's
@@ -50,5 +51,6 @@ bool write_voxel_surface(VoxelPoint p, vec3 origin, vec3 direction, VoxelPlaceme
   gbuffer_normal = vec4(normalize(placement.normal_to_view * p.normal), GBUFFER_VOXEL);
   gbuffer_object = placement.object_id;
   gbuffer_smoothing = placement.smoothing;
+  gbuffer_material = gbuffer_material_slot(placement.material_base, p.material);
   return true;
 }

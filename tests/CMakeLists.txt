@@ -18,6 +18,7 @@ vxp_add_test(formats_tests LABEL formats
           formats/lod_points_test.cpp formats/lookup_pages_test.cpp formats/atomic_write_test.cpp
           formats/hostile_input_test.cpp formats/occupancy_code_test.cpp formats/lod_points_codec_test.cpp
           formats/lod_points_stream_test.cpp formats/surface_offsets_codec_test.cpp formats/spec_example_test.cpp
+          formats/materials_test.cpp
   LIBS zstd::libzstd_shared)
 target_compile_definitions(formats_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vxp_add_test(runtime_tests LABEL runtime
@@ -48,10 +49,12 @@ vxp_add_test(render_tests LABEL render
   SOURCES render/render_support.cpp render/reference_accuracy_test.cpp render/mode_agreement_test.cpp
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
           render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp render/billboard_methods_test.cpp
-          render/smoothing_test.cpp render/level_surface_test.cpp
-          voxelize/analytic_meshes.cpp
-  LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import)
-target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+          render/smoothing_test.cpp render/level_surface_test.cpp render/material_shading_test.cpp
+          render/alpha_mask_render_test.cpp voxelize/analytic_meshes.cpp
+  LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import vxp_openimageio)
+# Real textured models: the shared folder beside the checkout and Debian's assimp-testmodels (tests skip without).
+target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VXP_SHARED_MODELS="${PROJECT_SOURCE_DIR}/../shared/models" VXP_ASSIMP_GLTF2="/usr/share/assimp/models/glTF2")
 # Batched instance passes against the per-instance ones, and the box proxy of small instances (issue 7), on the
 # render tests' packages.
 vxp_add_test(batching_tests LABEL render

@@ -102,13 +102,14 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   normal = make_texture(GL_RGBA16F, w, h);
   object = make_texture(GL_R32UI, w, h);
   smoothing = make_texture(GL_RG32F, w, h);
+  material = make_texture(GL_R32UI, w, h);
   smoothed = make_texture(GL_RGBA16F, w, h);
   depth_stencil = make_texture(GL_DEPTH32F_STENCIL8, w, h);
   colour = make_texture(GL_RGBA8, w, h);
   proxy_span = make_texture(GL_RGBA32F, w, h);
   proxy_instance = make_texture(GL_R32UI, w, h);
-  gbuffer_fbo =
-      make_framebuffer({albedo, position, normal, object, smoothing}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
+  gbuffer_fbo = make_framebuffer({albedo, position, normal, object, smoothing, material}, depth_stencil,
+                                 GL_DEPTH_STENCIL_ATTACHMENT);
   smooth_fbo = make_framebuffer({smoothed}, depth_stencil, GL_DEPTH_STENCIL_ATTACHMENT);
   shade_fbo = make_framebuffer({colour}, 0, 0);
   prepass_fbo = make_framebuffer({proxy_span, proxy_instance}, 0, 0);
@@ -131,18 +132,19 @@ FrameTargets::FrameTargets(int w, int h) : width(w), height(h) {
   instance_seen = make_buffer(0, 0);
   tiles = make_buffer(0, 0);
   draws = make_buffer(0, 0);
+  materials = make_buffer(0, 0);
   glCreateVertexArrays(1, &empty_vertex_array);
   check_gl("render targets");
 }
 
 FrameTargets::~FrameTargets() {
-  const GLuint textures[] = {albedo,   position, normal,     object,         smoothing,
+  const GLuint textures[] = {albedo,   position, normal,     object,         smoothing,    material,
                              smoothed, colour,   proxy_span, proxy_instance, depth_stencil};
   glDeleteTextures(std::size(textures), textures);
   const GLuint fbos[] = {gbuffer_fbo, smooth_fbo, shade_fbo, prepass_fbo};
   glDeleteFramebuffers(std::size(fbos), fbos);
-  const GLuint buffers[] = {ssbvb, filled_pixels, march_stats, billboard_stats, instances,  instance_seen,
-                            tiles, draws,         proxy_tiles, hit_tiles,       drawn_tiles};
+  const GLuint buffers[] = {ssbvb, filled_pixels, march_stats, billboard_stats, instances,   instance_seen,
+                            tiles, draws,         proxy_tiles, hit_tiles,       drawn_tiles, materials};
   glDeleteBuffers(std::size(buffers), buffers);
   glDeleteVertexArrays(1, &empty_vertex_array);
 }
@@ -153,9 +155,9 @@ void FrameTargets::fill(unsigned buffer, const void* data, std::size_t bytes) {
 }
 
 std::uint64_t FrameTargets::bytes() const {
-  // 8+16+8+4+8+8+8+4 bytes of G-buffer, smoothing and colour targets a pixel, 8+4 of pre-pass targets, a slot and a
-  // filled-list entry; three words a tile.
-  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 8 + 8 + 4 + 8 + 4 + SLOT_BYTES + 4) +
+  // 8+16+8+4+8+4+8+8+4 bytes of G-buffer, smoothing and colour targets a pixel, 8+4 of pre-pass targets, a slot and
+  // a filled-list entry; three words a tile.
+  return std::uint64_t(width) * height * (8 + 16 + 8 + 4 + 8 + 4 + 8 + 8 + 4 + 8 + 4 + SLOT_BYTES + 4) +
          std::uint64_t(tiles_x) * tiles_y * 12 + appended.bytes();
 }
 

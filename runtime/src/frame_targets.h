@@ -42,9 +42,10 @@ struct FrameTargets {
   // The driver: Mesa's llvmpipe (its measured choices, RenderSettings::billboards_via), its largest point size.
   bool llvmpipe = false;
   float max_point_size = 1;
-  // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id, smoothing parameters
-  // (shaders/gbuffer_outputs.glsl); depth-stencil.
-  unsigned albedo, position, normal, object, smoothing, depth_stencil;
+  // G-buffer: albedo, view position (w: linear depth), normal (w: what drew it), object id, smoothing parameters,
+  // material slot (shaders/gbuffer_outputs.glsl); depth-stencil.
+  unsigned albedo, position, normal, object, smoothing, material, depth_stencil;
+  unsigned materials = 0;     // per frame: the frame's material table (frame_materials.h)
   unsigned smoothed, colour;  // the smoothing and shading passes' outputs
   // The proxy pre-pass targets: the span of the proxy on each pixel's ray (nearest front face, farthest back
   // face), and the instance whose proxy it is.

@@ -28,6 +28,13 @@ static_assert(offsetof(FrameInstance, normal_to_view) == 64 && offsetof(FrameIns
 static_assert(offsetof(FrameInstance, camera_object) == 160 && offsetof(FrameInstance, rect) == 192);
 static_assert(offsetof(FrameInstance, smoothing) == 208 && offsetof(FrameInstance, ids) == 224);
 
+// shaders/deferred_shading.frag FrameMaterial: one material of the frame's table (frame_materials.h).
+struct FrameMaterial {
+  glm::vec4 emissive_metallic;  // rgb: emissive, linear; a: metallic
+  glm::vec4 roughness;          // x: perceptual roughness; yzw: 0
+};
+static_assert(sizeof(FrameMaterial) == FRAME_MATERIAL_BYTES);
+
 // An indirect glDrawArrays command (ssbvb_filter.comp DrawCommand).
 struct DrawCommand {
   std::uint32_t vertex_count, instance_count, first_vertex, base_instance;

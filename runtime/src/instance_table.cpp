@@ -8,7 +8,7 @@
 
 namespace vxp {
 
-void upload_instance_table(const FramePlan& plan, const FrameTargets& targets) {
+void upload_instance_table(const FramePlan& plan, const FrameTargets& targets, const FrameMaterials& materials) {
   std::vector<gpu::FrameInstance> table(plan.instances.size());
   for (std::size_t i = 0; i < table.size(); ++i) {
     const PlannedInstance& p = plan.instances[i];
@@ -26,8 +26,9 @@ void upload_instance_table(const FramePlan& plan, const FrameTargets& targets) {
     // Eq. 1 per instance: distances in units of its own bounding radius, taps within two of its cells in depth.
     e.smoothing = glm::vec4(static_cast<float>(p.instance->source_bounds().radius),
                             static_cast<float>(2 * p.instance->cell_size_world(p.level)), 0.0f, 0.0f);
-    // z: whether the eye is outside the proxy, so that the pre-pass may drop its back faces behind what is drawn.
-    e.ids = glm::uvec4(p.instance->id, p.appended_bit, p.back_faces ? 0u : 1u, 0);
+    // z: whether the eye is outside the proxy, so that the pre-pass may drop its back faces behind what is drawn;
+    // w: where its object's materials start in the frame's material table.
+    e.ids = glm::uvec4(p.instance->id, p.appended_bit, p.back_faces ? 0u : 1u, materials.base_of(p.instance->object));
   }
   FrameTargets::fill(targets.instances, table.data(), table.size() * sizeof(gpu::FrameInstance));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, BINDING_FRAME_INSTANCES, targets.instances);

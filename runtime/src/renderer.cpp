@@ -87,6 +87,8 @@ void clear_gbuffer(const FrameContext& frame) {
   const GLuint no_object[4] = {kNoObject, 0, 0, 0};
   glClearNamedFramebufferuiv(t.gbuffer_fbo, GL_COLOR, 3, no_object);
   glClearNamedFramebufferfv(t.gbuffer_fbo, GL_COLOR, 4, zero4);
+  const GLuint no_material[4] = {NO_MATERIAL, 0, 0, 0};
+  glClearNamedFramebufferuiv(t.gbuffer_fbo, GL_COLOR, 5, no_material);
   // Nothing drawn yet: the smoothing and shading passes run only on the tiles the G-buffer passes mark.
   const std::uint32_t zero = 0;
   glClearNamedBufferData(t.drawn_tiles, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
@@ -205,15 +207,17 @@ FrameStats Renderer::render(const Scene& scene, const Camera& camera) {
   LevelStreamer* streamer = begin_streaming();
   const FramePlan plan = plan_frame(scene, camera, settings_, streamer);
   count_plan(plan, settings_.mode, stats);
-  const FrameContext frame{settings_, plan, *targets_, *programs_, *timer_, stats};
+  const FrameMaterials materials = plan_frame_materials(scene);
+  const FrameContext frame{settings_, plan, *targets_, *programs_, *timer_, stats, materials};
   timer_->begin_frame(settings_.stats, settings_.finish_timed_passes);
 
   clear_counters(frame);
   clear_gbuffer(frame);
   begin_frame_state();
+  upload_frame_materials(materials, *targets_);
   draw_meshes(frame, scene, camera);
   if (!plan.instances.empty()) {
-    upload_instance_table(plan, *targets_);
+    upload_instance_table(plan, *targets_, materials);
     if (settings_.mode == RenderMode::ssbvb) draw_ssbvb(frame);
     if (settings_.mode == RenderMode::points) draw_point_billboards(frame, plan.layers.front());
     if (settings_.mode == RenderMode::raytrace) draw_raytrace(frame);

@@ -1,5 +1,7 @@
 #include "vxp/runtime/voxel_object.h"
 
+#include "vxp/formats/materials.h"
+
 #include <epoxy/gl.h>
 
 #include <algorithm>
@@ -80,6 +82,7 @@ void GpuProxy::draw_instances(int count, bool box) const {
 VoxelObject::VoxelObject(const std::filesystem::path& package, const glm::dmat4& placement)
     : reader_(package), metadata_(read_metadata(reader_)), placement_(placement) {
   levels_ = reader_.levels(pkg::SectionKind::lod_points);
+  materials_ = read_materials(reader_).value_or(std::vector<MaterialParameters>{});
   if (levels_.empty()) throw_bad_input(package, "lod_points", "the package has no voxel points (run `vxp convert`)");
   const GridTransform& grid = metadata_.grid;
   // Normalized n in [-1,1] -> voxel v = (n + 1) 2^L / 2 -> object p = origin + v * voxel_size.

@@ -4,61 +4,15 @@
 // as MASK at 0.5 and says so; alphaCutoff is honoured.
 #include <gtest/gtest.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <cmath>
 
 #include "analytic_meshes.h"
 #include "gltf_fixture.h"
+#include "masked_quad.h"
 #include "test_support.h"
 
 namespace vxp::test {
 namespace {
-
-constexpr int kTexels = 64, kSquares = 4;  // 4x4 squares of 16x16 texels
-
-bool cut_out(int square_x, int square_y) { return (square_x + square_y) % 2 == 1; }
-
-// Opaque squares alpha 255, cut-out squares alpha `cut_alpha`; colour white.
-void write_checker_rgba(const std::filesystem::path& path, unsigned char cut_alpha) {
-  std::vector<unsigned char> pixels(kTexels * kTexels * 4);
-  for (int y = 0; y < kTexels; ++y)
-    for (int x = 0; x < kTexels; ++x) {
-      unsigned char* p = &pixels[(y * kTexels + x) * 4];
-      p[0] = p[1] = p[2] = 255;
-      p[3] = cut_out(x / (kTexels / kSquares), y / (kTexels / kSquares)) ? cut_alpha : 255;
-    }
-  auto out = OIIO::ImageOutput::create(path.string());
-  ASSERT_TRUE(out);
-  ASSERT_TRUE(out->open(path.string(), OIIO::ImageSpec(kTexels, kTexels, 4, OIIO::TypeDesc::UINT8)));
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
-  out->close();
-}
-
-// The quad z = 0, [0, 1]^2, u = x, v = y (image row = y), with the checker as its base-colour texture.
-std::filesystem::path write_masked_quad(const std::filesystem::path& dir, const std::string& name,
-                                        const std::string& alpha_mode, double cutoff, unsigned char cut_alpha) {
-  write_checker_rgba(dir / (name + ".png"), cut_alpha);
-  GltfBuilder gltf;
-  const int position = gltf.add_floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, 3, "VEC3");
-  const int uv = gltf.add_floats({0, 0, 1, 0, 1, 1, 0, 1}, 2, "VEC2");
-  const int indices = gltf.add_indices({0, 1, 2, 0, 2, 3});
-  gltf.doc["meshes"] = {
-      {{"primitives",
-        {{{"attributes", {{"POSITION", position}, {"TEXCOORD_0", uv}}}, {"indices", indices}, {"material", 0}}}}}};
-  nlohmann::json material = {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
-                             {"alphaMode", alpha_mode},
-                             {"doubleSided", true}};
-  if (cutoff >= 0) material["alphaCutoff"] = cutoff;
-  gltf.doc["materials"] = {material};
-  gltf.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
-  gltf.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};
-  gltf.doc["images"] = {{{"uri", name + ".png"}}};
-  gltf.doc["nodes"] = {{{"mesh", 0}}};
-  gltf.doc["scenes"] = {{{"nodes", {0}}}};
-  gltf.doc["scene"] = 0;
-  return gltf.write(dir / (name + ".gltf"));
-}
 
 struct MaskResult {
   std::size_t in_cut = 0, deep_in_cut = 0;  // set voxels in cut-out squares, and deeper than 1.5 cells

@@ -35,8 +35,8 @@ FrameComparison compare_frames(const FrameImages& frame, const FrameImages& refe
   };
   std::uint64_t both = 0, either = 0, holes = 0;
   std::vector<double> depth_errors, normal_errors;
-  double squared_error = 0;
-  std::uint64_t colour_samples = 0;
+  double squared_error = 0, interior_squared_error = 0;
+  std::uint64_t colour_samples = 0, interior_colour_samples = 0;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const std::size_t i = std::size_t(y) * w + x;
@@ -64,6 +64,11 @@ FrameComparison compare_frames(const FrameImages& frame, const FrameImages& refe
         ++holes;
         continue;
       }
+      for (int k = 0; k < 3; ++k) {
+        const double d = (frame.colour[4 * i + k] - reference.colour[4 * i + k]) / 255.0;
+        interior_squared_error += d * d;
+      }
+      interior_colour_samples += 3;
       depth_errors.push_back(std::abs(double(frame.depth[i]) - reference.depth[i]) / cell_size);
       double dot = 0;
       for (int k = 0; k < 3; ++k) dot += double(frame.normal[3 * i + k]) * reference.normal[3 * i + k];
@@ -82,6 +87,8 @@ FrameComparison compare_frames(const FrameImages& frame, const FrameImages& refe
   c.normal_error_p95 = percentile(normal_errors, 0.95);
   const double mse = colour_samples ? squared_error / colour_samples : 0;
   c.colour_psnr = mse > 0 ? 10 * std::log10(1 / mse) : INFINITY;
+  const double interior_mse = interior_colour_samples ? interior_squared_error / interior_colour_samples : 0;
+  c.interior_colour_psnr = interior_mse > 0 ? 10 * std::log10(1 / interior_mse) : INFINITY;
   return c;
 }
 
@@ -92,9 +99,14 @@ nlohmann::json to_json(const FrameComparison& c) {
           {"hole_fraction", c.hole_fraction},
           {"interior_pixels", c.interior_pixels},
           {"depth_error_cells",
-           {{"mean", c.depth_error_mean}, {"rms", c.depth_error_rms}, {"p95", c.depth_error_p95}, {"max", c.depth_error_max}}},
+           {{"mean", c.depth_error_mean},
+            {"rms", c.depth_error_rms},
+            {"p95", c.depth_error_p95},
+            {"max", c.depth_error_max}}},
           {"normal_error_degrees", {{"mean", c.normal_error_mean}, {"p95", c.normal_error_p95}}},
           {"colour_psnr_db", std::isfinite(c.colour_psnr) ? nlohmann::json(c.colour_psnr) : nlohmann::json("inf")},
+          {"interior_colour_psnr_db",
+           std::isfinite(c.interior_colour_psnr) ? nlohmann::json(c.interior_colour_psnr) : nlohmann::json("inf")},
           {"non_finite_values", c.non_finite_values}};
 }
 

@@ -22,7 +22,10 @@ struct FrameComparison {
   // angle between the normals, degrees.
   double depth_error_mean = 0, depth_error_rms = 0, depth_error_p95 = 0, depth_error_max = 0;
   double normal_error_mean = 0, normal_error_p95 = 0;
-  double colour_psnr = 0;               // dB over pixels covered in either, RGB of the shaded image
+  double colour_psnr = 0;  // dB over pixels covered in either, RGB of the shaded image
+  // dB over the interior pixels (above) that the frame covers: the shading's error without the silhouette's
+  // aliasing, which dominates colour_psnr on a small object (a pixel covered by one side only is off by its colour).
+  double interior_colour_psnr = 0;
   std::uint64_t non_finite_values = 0;  // NaN or Inf anywhere in the frame's depth, normal or albedo
 };
 

@@ -59,6 +59,7 @@ void draw_deferred_shading(const FrameContext& frame) {
   glBindTextureUnit(UNIT_GBUFFER_FIRST, t.albedo);
   glBindTextureUnit(UNIT_GBUFFER_POSITION, t.position);
   glBindTextureUnit(UNIT_GBUFFER_THIRD, t.smoothed);
+  glBindTextureUnit(UNIT_GBUFFER_MATERIAL, t.material);
   glBindVertexArray(t.empty_vertex_array);
   glDrawArraysInstanced(GL_TRIANGLES, 0, 6, t.tiles_x * t.tiles_y);
   frame.timer.end();

@@ -20,7 +20,8 @@ void draw_meshes(const FrameContext& frame, const Scene& scene, const Camera& ca
     const ObjectMatrices m = object_matrices(camera, frame.plan.depth, aspect, scene.meshes[i]->model());
     set_object_uniforms(p, m, t.width, t.height);
     glUniform1ui(p.uniform("object_id"), scene.mesh_id_base + static_cast<std::uint32_t>(i));
-    scene.meshes[i]->draw();
+    glUniform1ui(p.uniform("material_base"), frame.materials.base_of(scene.meshes[i]));
+    scene.meshes[i]->draw(p);
   }
   frame.timer.end();
   check_gl("mesh pass");

@@ -7,6 +7,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "frame_materials.h"
 #include "frame_plan.h"
 #include "frame_targets.h"
 #include "gpu_contracts.h"
@@ -16,7 +17,8 @@
 
 namespace vxp {
 
-// One frame: its settings, its plan, the targets it draws into, the programs, its timer and its counters.
+// One frame: its settings, its plan, the targets it draws into, the programs, its timer, its counters and its
+// material table.
 struct FrameContext {
   const RenderSettings& settings;
   const FramePlan& plan;
@@ -24,6 +26,7 @@ struct FrameContext {
   ProgramCache& programs;
   PassTimer& timer;
   FrameStats& stats;
+  const FrameMaterials& materials;
 };
 
 // Stencil values of the G-buffer (paper 5.3): what drew a pixel, so smoothing touches voxels only.

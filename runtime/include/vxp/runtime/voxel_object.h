@@ -11,6 +11,7 @@
 
 #include <glm/mat4x4.hpp>
 
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
 #include "vxp/formats/package_reader.h"
 #include "vxp/runtime/camera.h"
@@ -54,6 +55,9 @@ class VoxelObject {
 
   const PackageReader& reader() const { return reader_; }
   const Metadata& metadata() const { return metadata_; }
+  // The package's materials section (read when the object is made: a damaged one is bad input), or empty: a
+  // package without one is shaded with the renderer's plain model.
+  const std::vector<MaterialParameters>& materials() const { return materials_; }
   // Normalized object space [-1,1]^3 -> world.
   const glm::dmat4& model() const { return model_; }
   // Of the source mesh's bounds (what a camera frames) and of the voxel grid (what culling tests), world.
@@ -103,6 +107,7 @@ class VoxelObject {
   glm::dmat4 placement_;
   glm::dmat4 model_;
   std::vector<std::uint32_t> levels_;
+  std::vector<MaterialParameters> materials_;
   const SectionInfo* proxy_section(std::uint32_t level, bool per_level) const;
   std::map<std::uint64_t, std::unique_ptr<GpuProxy>> proxies_;  // by section offset
   std::map<std::uint32_t, std::unique_ptr<GpuPointCloud>> points_;

@@ -50,7 +50,7 @@ vxp_add_test(render_tests LABEL render
           render/view_robustness_test.cpp render/mixed_scene_test.cpp render/lookup_table_test.cpp
           render/bench_test.cpp render/instanced_scene_test.cpp render/streaming_test.cpp render/billboard_methods_test.cpp
           render/smoothing_test.cpp render/level_surface_test.cpp render/material_shading_test.cpp
-          render/alpha_mask_render_test.cpp voxelize/analytic_meshes.cpp
+          render/alpha_mask_render_test.cpp render/textured_models_test.cpp voxelize/analytic_meshes.cpp
   LIBS vxp_render_tools vxp_bench vxp_package_stages vxp_mesh_import vxp_openimageio)
 # Real textured models: the shared folder beside the checkout and Debian's assimp-testmodels (tests skip without).
 target_compile_definitions(render_tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -133,6 +133,8 @@ target_include_directories(gl-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_include_directories(gl-tests SYSTEM PRIVATE $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_INCLUDE_DIRECTORIES>
                            $<TARGET_PROPERTY:TBB::tbb,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(gl-tests PRIVATE VXP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VXP_TEST_CARRIED_PACKAGES_ONLY
+                           VXP_SHARED_MODELS="${PROJECT_SOURCE_DIR}/../shared/models"
+                           VXP_ASSIMP_GLTF2="/usr/share/assimp/models/glTF2"
                            $<TARGET_PROPERTY:OpenVDB::openvdb,INTERFACE_COMPILE_DEFINITIONS>)
 target_compile_options(gl-tests PRIVATE -ffunction-sections -fdata-sections)
 target_link_libraries(gl-tests PRIVATE vxp_test_support vxp_render_tools vxp_bench vxp_mesh_import vxp_svo vxp_runtime

@@ -11,7 +11,9 @@
 #include "vxp/formats/error.h"
 #include "vxp/formats/lod_points_codec.h"
 #include "vxp/formats/lookup_pages.h"
+#include "vxp/formats/materials.h"
 #include "vxp/formats/metadata.h"
+#include "vxp/formats/package_reader.h"
 #include "vxp/formats/package_writer.h"
 
 using namespace vxp;
@@ -73,6 +75,38 @@ TEST(Verify, ALookupIdBeyondThePointCountIsFound) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("names point 6 of 2"), std::string::npos) << e.what();
   }
+}
+
+// The sample sphere (its points' materials are 0 and 1) with a materials section of `count` materials.
+std::filesystem::path sphere_with_materials(std::size_t count) {
+  const auto dir = test::scratch_dir();
+  test::write_sphere_package(dir / "plain.vxp");
+  const auto path = dir / ("materials-" + std::to_string(count) + ".vxp");
+  const PackageReader plain(dir / "plain.vxp");
+  PackageWriter writer(path);
+  writer.copy_from(plain, [](const SectionInfo&) { return true; });
+  write_materials(writer, std::vector<MaterialParameters>(count));
+  writer.commit();
+  return path;
+}
+
+TEST(Verify, EveryPointsMaterialMustBeInTheMaterialsSection) {
+  EXPECT_NO_THROW(verify_package(PackageReader(sphere_with_materials(2))));
+  try {
+    verify_package(PackageReader(sphere_with_materials(1)));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has material 1, the materials section holds 1"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Inspect, TheSummaryListsTheMaterials) {
+  const nlohmann::json summary = inspect_package(PackageReader(sphere_with_materials(2)));
+  ASSERT_TRUE(summary.contains("materials"));
+  EXPECT_EQ(summary["materials"].size(), 2u);
+  EXPECT_EQ(summary["materials"][0]["metallic"], 1.0);
+  EXPECT_NE(format_inspection(summary).find("material    : metallic 1, roughness 1"), std::string::npos);
 }
 
 TEST(Extract, TheProxyComesOutInSourceCoordinates) {

@@ -38,6 +38,9 @@ std::size_t covered(const FrameImages& f) {
 }
 
 TEST(AlphaMaskReference, MeshAndSsbvbSilhouettesOfTheMaskedQuadAgree) {
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  GTEST_SKIP() << "reads a glTF file (and PNG), which the GPU bundle's gl-tests forward to modules it does not carry";
+#endif
   const auto dir = scratch_dir();
   const TriangleSoup soup = import_mesh(write_masked_quad(dir, "masked", "MASK", -1, 0));
 #if defined(__has_feature)

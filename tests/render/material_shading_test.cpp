@@ -61,6 +61,9 @@ std::filesystem::path write_two_material_sphere(const std::filesystem::path& dir
 }
 
 TEST(MaterialShading, VoxelModesAndTheMeshReferenceShadeTheTwoMaterialsAlike) {
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  GTEST_SKIP() << "reads a glTF file (and PNG), which the GPU bundle's gl-tests forward to modules it does not carry";
+#endif
   const auto dir = scratch_dir();
   const TriangleSoup soup = import_mesh(write_two_material_sphere(dir));
   ASSERT_EQ(soup.materials.size(), 2u);

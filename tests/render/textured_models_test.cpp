@@ -46,6 +46,9 @@ void expect_close_in_colour(const std::string& name, const TriangleSoup& soup, d
 }
 
 TEST(TexturedModels, SpotGivenItsMaterialFileMatchesTheMeshReferenceInColour) {
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  GTEST_SKIP() << "reads a glTF file (and PNG), which the GPU bundle's gl-tests forward to modules it does not carry";
+#endif
   const std::filesystem::path dir = VXP_SHARED_MODELS "/spot";
   if (!std::filesystem::exists(dir / "spot_triangulated.obj"))
     GTEST_SKIP() << dir << " is absent (the shared models folder beside the checkout)";
@@ -62,6 +65,9 @@ TEST(TexturedModels, SpotGivenItsMaterialFileMatchesTheMeshReferenceInColour) {
 }
 
 TEST(TexturedModels, AssimpBoxTexturedMatchesTheMeshReferenceInColour) {
+#ifdef VXP_TEST_CARRIED_PACKAGES_ONLY
+  GTEST_SKIP() << "reads a glTF file (and PNG), which the GPU bundle's gl-tests forward to modules it does not carry";
+#endif
   const std::filesystem::path gltf = VXP_ASSIMP_GLTF2 "/BoxTextured-glTF/BoxTextured.gltf";
   if (!std::filesystem::exists(gltf)) GTEST_SKIP() << gltf << " is absent (Debian's assimp-testmodels)";
   const TriangleSoup soup = import_mesh(gltf);

@@ -1,7 +1,7 @@
-// Everything not carried is said (issue 24): a glTF with a normal map, an occlusion map, unknown extensions, a skin,
-// morph targets, a points and a lines primitive, and OBJ and PLY files with lines and points, converted by `vxp
-// convert` as a user runs it: each kind is one warning on stderr and one entry of `--json`'s `warnings`, and a file
-// with none of them converts without a warning.
+// Everything not carried is said (issue 24): a glTF with a normal map, an occlusion map, a metallic-roughness and an
+// emissive texture, unknown extensions, a skin, morph targets, a points and a lines primitive, and OBJ and PLY files
+// with lines and points, converted by `vxp convert` as a user runs it: each kind is one warning on stderr and one
+// entry of `--json`'s `warnings`, and a file with none of them converts without a warning.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
@@ -108,7 +108,9 @@ std::filesystem::path write_everything_gltf(const std::filesystem::path& dir) {
          {{"attributes", {{"POSITION", few}}}, {"mode", 0}},    // points
          {{"attributes", {{"POSITION", few}}}, {"mode", 1}}}},  // lines
        {"weights", {0.5}}}};
-  gltf.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}}},
+  gltf.doc["materials"] = {{{"pbrMetallicRoughness",
+                             {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicRoughnessTexture", {{"index", 0}}}}},
+                            {"emissiveTexture", {{"index", 0}}},
                             {"normalTexture", {{"index", 0}}},
                             {"occlusionTexture", {{"index", 0}}},
                             {"extensions", {{"KHR_materials_clearcoat", {{"clearcoatFactor", 1.0}}}}}}};
@@ -124,8 +126,9 @@ std::filesystem::path write_everything_gltf(const std::filesystem::path& dir) {
 
 TEST(NotCarried, EachKindOfGltfContentIsOneWarningInConvertsOutputAndItsJson) {
   const auto [printed, reported] = convert_warnings(write_everything_gltf(scratch_dir()));
-  for (const std::string kind : {"point primitive", "line primitive", "normal map", "occlusion map", "skin",
-                                 "morph targets", "extensions not carried"}) {
+  for (const std::string kind :
+       {"point primitive", "line primitive", "normal map", "occlusion map", "skin", "morph targets",
+        "extensions not carried", "metallic-roughness texture", "emissive texture"}) {
     EXPECT_EQ(count_containing(printed, kind), 1u) << kind;
     EXPECT_EQ(count_containing(reported, kind), 1u) << kind;
   }

@@ -157,8 +157,10 @@ MeshObject::MeshObject(const MeshData& mesh, const glm::dmat4& placement) {
   }
   glCreateVertexArrays(1, &vertex_array_);
   glCreateBuffers(1, &buffer_);
-  bytes_ += std::max<std::size_t>(vertices.size(), 1) * sizeof(Vertex);
-  glNamedBufferStorage(buffer_, static_cast<GLsizeiptr>(bytes_), vertices.empty() ? nullptr : vertices.data(), 0);
+  // The vertex buffer's own size (bytes_ also counts the textures above).
+  const std::size_t vertex_bytes = std::max<std::size_t>(vertices.size(), 1) * sizeof(Vertex);
+  bytes_ += vertex_bytes;
+  glNamedBufferStorage(buffer_, static_cast<GLsizeiptr>(vertex_bytes), vertices.empty() ? nullptr : vertices.data(), 0);
   glVertexArrayVertexBuffer(vertex_array_, 0, buffer_, 0, sizeof(Vertex));
   for (GLuint a = 0; a < 3; ++a) {
     glVertexArrayAttribFormat(vertex_array_, a, 3, GL_FLOAT, GL_FALSE, a * 12);

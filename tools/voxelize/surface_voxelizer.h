@@ -20,11 +20,11 @@
 // - Per cell the parts accumulate in single precision (area-weighted normal, centroid and colour, the largest
 //   part: one 64-byte cache line), in a dense 32^3 scratch (2 MiB, cache-sized) indexed by Morton code with a
 //   bit per used cell, so that finishing a tile walks the used cells in Morton order. Where materials differ
-//   between triangles, a second 32^3 scratch (2.5 MiB) tallies each cell's area per material.
+//   between triangles, a second 32^3 scratch (2.6 MiB) tallies each cell's area per material.
 //
 // Deterministic: a tile's voxels depend only on its triangles in soup order, whatever thread runs it.
 // Memory: 8 bytes per (triangle, tile) pair, the prepared triangles (~120 bytes each), and 2 MiB of scratch
-// per thread (4.5 MiB where materials differ). Measured (Stanford Bunny, 2 threads, the same run): level 11, 14.3 M
+// per thread (4.6 MiB where materials differ). Measured (Stanford Bunny, 2 threads, the same run): level 11, 14.3 M
 // voxels, 2.0 s of CPU where meshToVolume takes 17.0 (docs/BENCHMARKS.md, "Conversion").
 #pragma once
 

@@ -1,9 +1,10 @@
 // Materials are shaded alike by every mode (issue 24): a glTF sphere written here whose two halves have materials
 // that differ in metallic, roughness and emissive, converted (the package's materials section) and rendered by the
 // voxel modes and by the mesh reference (the materials read from the file), through the one metallic-roughness BRDF
-// of the shading pass. The voxel frames must match the reference within 30 dB PSNR over the interior (the shading;
-// the silhouette's aliasing is measured by its IoU), and the reference must differ from the same triangles shaded
-// without their materials, so the test fails if either side drops them.
+// of the shading pass. The voxel frames must match the reference within 30 dB PSNR, over the interior (the shading)
+// and over every pixel either covers (with the silhouette, which the surface slabs keep within a fraction of a
+// cell), and the reference must differ from the same triangles shaded without their materials, so the test fails
+// if either side drops them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -68,7 +69,7 @@ TEST(MaterialShading, VoxelModesAndTheMeshReferenceShadeTheTwoMaterialsAlike) {
   const TriangleSoup soup = import_mesh(write_two_material_sphere(dir));
   ASSERT_EQ(soup.materials.size(), 2u);
   ASSERT_TRUE(soup.materials[1].metallic_roughness);
-  constexpr std::uint32_t kLevel = 8;
+  constexpr std::uint32_t kLevel = 9;
   const auto package = converted_package("two-materials", soup, kLevel);
   GlContext context;
   const MeshData mesh = reference_mesh_of(soup);
@@ -80,7 +81,9 @@ TEST(MaterialShading, VoxelModesAndTheMeshReferenceShadeTheTwoMaterialsAlike) {
   // and glow of the metal half are in the frame.
   const Camera camera = orbit_around(package, 0, 15);
   for (const RenderMode mode : {RenderMode::ssbvb, RenderMode::raytrace, RenderMode::points}) {
-    const RenderSettings settings = test_settings(160, mode, static_cast<int>(kLevel));
+    // Level 9 at 320x320: cells about half a pixel. At the renderer's own level (cells up to a pixel) the
+    // colour PSNR with the silhouette was 29.99 dB when measured, 39.6 over the interior.
+    const RenderSettings settings = test_settings(320, mode, static_cast<int>(kLevel));
     const FrameImages voxels = render_package(package, settings, camera);
     const FrameImages reference = render_mesh(mesh, settings, camera);
     const FrameImages reference_plain = render_mesh(plain, settings, camera);
@@ -100,7 +103,8 @@ TEST(MaterialShading, VoxelModesAndTheMeshReferenceShadeTheTwoMaterialsAlike) {
         "%.2f against it without materials; the reference with against without: %.2f\n",
         to_string(mode), psnr, c.colour_psnr, c.silhouette_iou, psnr_plain, materials_matter);
     EXPECT_GE(psnr, 30.0) << to_string(mode);
-    EXPECT_GE(c.silhouette_iou, 0.97) << to_string(mode);
+    EXPECT_GE(c.colour_psnr, 30.0) << to_string(mode) << ": with the silhouette (surface slabs, issue 26)";
+    EXPECT_GE(c.silhouette_iou, 0.99) << to_string(mode);
     EXPECT_LE(materials_matter, 25.0) << "the two shadings must differ for the comparison to mean anything";
     EXPECT_GE(psnr - psnr_plain, 5.0) << to_string(mode);
   }

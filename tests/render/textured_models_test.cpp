@@ -18,9 +18,10 @@
 namespace vxp::test {
 namespace {
 
-// The bound is on the interior's PSNR (FrameComparison::interior_colour_psnr): with the silhouette's aliasing the
-// colour PSNR of these frames is lower (measured on llvmpipe at 192x192, level 8: Spot 18.5-18.6 dB, BoxTextured
-// 22.4-23.1; at level 9, cells half a pixel: 21.3-21.5 and 29.0-30.1), short of the 25 dB issue 24 asks for.
+// The colour PSNR over every pixel either covers must reach issue 24's 25 dB, and the interior's
+// (FrameComparison::interior_colour_psnr) its own bound. Measured on llvmpipe at 192x192, level 8, with the surface
+// slabs (issue 26): Spot 26.5 / 26.2 dB (interior 30.9 / 29.6), BoxTextured 29.0 / 28.0 (33.9 / 33.7); with whole
+// cubes the silhouette's dilation took them to 18.5-18.6 and 22.4-23.1.
 void expect_close_in_colour(const std::string& name, const TriangleSoup& soup, double interior_psnr_bound) {
   ASSERT_FALSE(soup.textures.empty()) << name << ": the texture did not arrive";
   const auto package = converted_package(name, soup, 9);
@@ -40,8 +41,9 @@ void expect_close_in_colour(const std::string& name, const TriangleSoup& soup, d
       write_colour_image(voxels, std::string(d) + "/" + name + std::to_string(int(yaw)) + "-ssbvb.png");
       write_colour_image(reference, std::string(d) + "/" + name + std::to_string(int(yaw)) + "-mesh.png");
     }
+    EXPECT_GE(c.colour_psnr, 25.0) << name << " yaw " << yaw;
     EXPECT_GE(c.interior_colour_psnr, interior_psnr_bound) << name << " yaw " << yaw;
-    EXPECT_GE(c.silhouette_iou, 0.95) << name << " yaw " << yaw;
+    EXPECT_GE(c.silhouette_iou, 0.99) << name << " yaw " << yaw;
   }
 }
 
@@ -60,8 +62,8 @@ TEST(TexturedModels, SpotGivenItsMaterialFileMatchesTheMeshReferenceInColour) {
   std::ofstream(scratch / "spot.obj") << "mtllib spot.mtl\nusemtl spot\n" << text.str();
   std::ofstream(scratch / "spot.mtl") << "newmtl spot\nKd 1 1 1\nmap_Kd " << (dir / "spot_texture.png").string()
                                       << "\n";
-  // Measured: interior 26.2 and 25.0 dB (the spots' edges and the horns, a pixel off, carry the error).
-  expect_close_in_colour("spot", import_mesh(scratch / "spot.obj"), 24.0);
+  // The spots' edges and the horns, a pixel off, carry the interior's error.
+  expect_close_in_colour("spot", import_mesh(scratch / "spot.obj"), 28.0);
 }
 
 TEST(TexturedModels, AssimpBoxTexturedMatchesTheMeshReferenceInColour) {
@@ -73,7 +75,7 @@ TEST(TexturedModels, AssimpBoxTexturedMatchesTheMeshReferenceInColour) {
   const TriangleSoup soup = import_mesh(gltf);
   ASSERT_TRUE(soup.materials.front().metallic_roughness);
   // Measured: interior 29.2 and 30.9 dB.
-  expect_close_in_colour("box-textured", soup, 27.0);
+  expect_close_in_colour("box-textured", soup, 32.0);
 }
 
 }  // namespace

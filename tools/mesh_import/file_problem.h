@@ -24,10 +24,22 @@ inline std::string quoted(std::string text) {
   return "'" + text + "'";
 }
 
-// The whole file (the walks parse from memory: tellg on an ifstream costs a system call each time).
+// The whole file (the walks parse from memory: tellg on an ifstream costs a system call each time), in one read
+// of the size the file has: a character at a time through istreambuf_iterator was a tenth of fuzz_mesh_gltf's
+// time (issue 25). A stream without a size (a pipe) is read to its end.
 inline std::string file_contents(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  std::ifstream file(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = file ? static_cast<std::streamoff>(file.tellg()) : -1;
+  if (size < 0) {
+    file.clear();
+    file.seekg(0);
+    return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  file.seekg(0);
+  file.read(bytes.data(), size);
+  bytes.resize(static_cast<std::size_t>(file.gcount()));
+  return bytes;
 }
 
 }  // namespace vxp::detail

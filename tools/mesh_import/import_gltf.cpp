@@ -24,6 +24,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/mat4x4.hpp>
 
+#include "tools/mesh_import/file_problem.h"
 #include "tools/mesh_import/import_internal.h"
 #include "vxp/formats/error.h"
 
@@ -122,7 +123,7 @@ bool drop_draco_indices(std::string& json_text) {
 }
 
 // The same inside a GLB container (12-byte header, then length-prefixed chunks, the first one JSON).
-bool drop_draco_indices_glb(std::vector<unsigned char>& glb) {
+bool drop_draco_indices_glb(std::string& glb) {
   auto u32 = [&](std::size_t at) {
     std::uint32_t v;
     std::memcpy(&v, glb.data() + at, 4);
@@ -131,12 +132,12 @@ bool drop_draco_indices_glb(std::vector<unsigned char>& glb) {
   if (glb.size() < 20 || std::memcmp(glb.data(), "glTF", 4) != 0) return false;
   const std::uint32_t json_length = u32(12);
   if (u32(16) != 0x4E4F534Au || 20 + static_cast<std::size_t>(json_length) > glb.size()) return false;
-  std::string json_text(reinterpret_cast<const char*>(glb.data() + 20), json_length);
+  std::string json_text(glb.data() + 20, json_length);
   if (!drop_draco_indices(json_text)) return false;
   while (json_text.size() % 4) json_text.push_back(' ');
-  std::vector<unsigned char> out(glb.begin(), glb.begin() + 12);
+  std::string out(glb.begin(), glb.begin() + 12);
   auto put = [&](std::uint32_t v) {
-    const auto* b = reinterpret_cast<const unsigned char*>(&v);
+    const auto* b = reinterpret_cast<const char*>(&v);
     out.insert(out.end(), b, b + 4);
   };
   put(static_cast<std::uint32_t>(json_text.size()));
@@ -661,19 +662,17 @@ TriangleSoup import_gltf(const std::filesystem::path& path, const ImportOptions&
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw_environment(path, "cannot open the file");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!std::ifstream(path, std::ios::binary)) throw_environment(path, "cannot open the file");
+  std::string bytes = file_contents(path);
   const std::string base_dir = path.parent_path().string();
   bool ok = false;
   if (extension == ".glb") {
     drop_draco_indices_glb(bytes);
-    ok = loader.LoadBinaryFromMemory(&model, &error, &warning, bytes.data(), static_cast<unsigned int>(bytes.size()),
-                                     base_dir);
+    ok = loader.LoadBinaryFromMemory(&model, &error, &warning, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                     static_cast<unsigned int>(bytes.size()), base_dir);
   } else {
-    std::string text(bytes.begin(), bytes.end());
-    drop_draco_indices(text);
-    ok = loader.LoadASCIIFromString(&model, &error, &warning, text.data(), static_cast<unsigned int>(text.size()),
+    drop_draco_indices(bytes);
+    ok = loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(), static_cast<unsigned int>(bytes.size()),
                                     base_dir);
   }
   if (!ok) {

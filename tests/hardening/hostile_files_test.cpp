@@ -314,6 +314,17 @@ TEST(HostileFiles, AGlbImageWhoseBufferViewPassesItsBufferIsRefusedNamingTheView
   EXPECT_NE(message.find("reaches past the end of its buffer"), std::string::npos) << message;
 }
 
+// A GLB whose index accessor holds floats (componentType 5126): each index was a float cast to uint32, undefined
+// behaviour for 7.2e22 (found by fuzz_mesh_gltf): refused, naming the primitive and the component type.
+TEST(HostileFiles, AGltfIndexAccessorOfFloatsIsRefusedNamingItsComponentType) {
+  const fs::path path = scratch_dir() / "float-indices.glb";
+  write_file(path, read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf/indices-float-accessor"));
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("mesh 0 primitive 0"), std::string::npos) << message;
+  EXPECT_NE(message.find("indices are of component type 5126"), std::string::npos) << message;
+}
+
 // A Draco stream of 279 bytes whose header claims 197,668,439 faces made Draco allocate 2.4 GB before reading them
 // (found by fuzz_mesh_draco): refused before Draco reads it, naming the counts.
 TEST(HostileFiles, ADracoStreamClaimingMoreFacesThanItsBytesCanHoldIsRefusedBeforeDecoding) {

@@ -547,6 +547,16 @@ struct GltfReader {
     if (primitive.indices >= 0) {
       const AccessorView iv = view_of(primitive.indices, where + " indices");
       if (iv.components != 1) throw_bad_input(path, where, "indices are not SCALAR");
+      // glTF 2.0 3.7.2.1: unsigned byte, short or int, not normalized (a float index cast to uint32 was undefined
+      // behaviour: found by fuzz_mesh_gltf, tests/fuzz/regressions/gltf/indices-float-accessor).
+      if ((iv.component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+           iv.component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+           iv.component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) ||
+          iv.normalized)
+        throw_bad_input(path, where,
+                        "indices are of component type " + std::to_string(iv.component_type) +
+                            (iv.normalized ? " (normalized)" : "") +
+                            ", not unsigned bytes, shorts or ints (5121, 5123, 5125)");
       indices.resize(iv.count);
       for (std::size_t i = 0; i < iv.count; ++i) indices[i] = static_cast<std::uint32_t>(component(iv, i, 0));
     } else {

@@ -327,6 +327,30 @@ TEST(Smoothing, TheFrontSpheresSilhouetteNormalsDoNotSeeTheSphereBehind) {
   EXPECT_EQ(c.changed, 0u) << "worst " << c.worst_degrees << " degrees";
 }
 
+// The same depth step within one object: both spheres carry object id 1, so only the taps' depth test keeps the
+// front sphere's silhouette from the sphere behind (the test above is passed by the object-id test alone: with the
+// depth test removed from shaders/smooth_normals.frag it still passed).
+TEST(Smoothing, TheTapsDoNotCrossADepthStepWithinOneObject) {
+  const auto package = test::sphere_package(7);
+  GlContext context;
+  VoxelObject object(package);
+  RenderSettings settings = test::test_settings(kSize, RenderMode::ssbvb, 7);
+  settings.smooth_max = 4;
+  settings.smooth_min_distance = 100;
+  Scene front, both;
+  front.voxels.push_back(instance_of(object, at(-0.4, 0, 0.5), 1));
+  both = front;
+  both.voxels.push_back(instance_of(object, at(1.0, 0.3, -2.0), 1));
+  const SmoothingChange c = change_of_object_1(
+      front, both, settings, test::looking_at({0, 0, 4.5}, {0, 0, 0}), [](const FrameImages& f, int x, int y) {
+        const float depth = f.depth[std::size_t(y) * f.width + x];
+        return any_within(f, x, y, 5, [&](std::size_t j) { return f.coverage[j] != 0 && f.depth[j] > depth + 1.0f; });
+      });
+  EXPECT_GT(c.pixels, 3000u);
+  EXPECT_GT(c.near_others, 100u) << "the scene must put the sphere behind within the taps' reach";
+  EXPECT_EQ(c.changed, 0u) << "worst " << c.worst_degrees << " degrees";
+}
+
 // Two spheres side by side at the same distance, a few pixels apart: a tap of one that lands on the other finds a
 // voxel texel at about its own depth, and must still ignore it (another object). The spheres' normals at the gap face
 // opposite ways, so a tap that crossed would turn them by degrees (before shaders/smooth_normals.frag's taps tested

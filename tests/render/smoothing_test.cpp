@@ -303,11 +303,11 @@ bool any_within(const FrameImages& f, int x, int y, int reach, const std::functi
   return false;
 }
 
-}  // namespace
-
-// A sphere in front of another, overlapping it on screen: the taps do not cross the depth step at the front sphere's
-// silhouette, so its normals are the same as with the front sphere alone.
-TEST(Smoothing, TheFrontSpheresSilhouetteNormalsDoNotSeeTheSphereBehind) {
+// A sphere in front of another (object id `behind_id`), overlapping it on screen, with taps 4 pixels apart
+// everywhere: how the front sphere's normals change with the sphere behind in the frame. `near_other` says which of
+// its pixels the test is about.
+SmoothingChange front_sphere_change(std::uint32_t behind_id,
+                                    const std::function<bool(const FrameImages&, int, int)>& near_other) {
   const auto package = test::sphere_package(7);
   GlContext context;
   VoxelObject object(package);
@@ -317,11 +317,18 @@ TEST(Smoothing, TheFrontSpheresSilhouetteNormalsDoNotSeeTheSphereBehind) {
   Scene front, both;
   front.voxels.push_back(instance_of(object, at(-0.4, 0, 0.5), 1));
   both = front;
-  both.voxels.push_back(instance_of(object, at(1.0, 0.3, -2.0), 2));
-  const SmoothingChange c = change_of_object_1(
-      front, both, settings, test::looking_at({0, 0, 4.5}, {0, 0, 0}), [](const FrameImages& f, int x, int y) {
-        return any_within(f, x, y, 5, [&](std::size_t j) { return f.object_id[j] == 2; });
-      });
+  both.voxels.push_back(instance_of(object, at(1.0, 0.3, -2.0), behind_id));
+  return change_of_object_1(front, both, settings, test::looking_at({0, 0, 4.5}, {0, 0, 0}), near_other);
+}
+
+}  // namespace
+
+// The taps do not cross the depth step at the front sphere's silhouette, so its normals are the same as with the
+// front sphere alone.
+TEST(Smoothing, TheFrontSpheresSilhouetteNormalsDoNotSeeTheSphereBehind) {
+  const SmoothingChange c = front_sphere_change(2, [](const FrameImages& f, int x, int y) {
+    return any_within(f, x, y, 5, [&](std::size_t j) { return f.object_id[j] == 2; });
+  });
   EXPECT_GT(c.pixels, 3000u);
   EXPECT_GT(c.near_others, 100u) << "the scene must put the sphere behind within the taps' reach";
   EXPECT_EQ(c.changed, 0u) << "worst " << c.worst_degrees << " degrees";
@@ -331,21 +338,10 @@ TEST(Smoothing, TheFrontSpheresSilhouetteNormalsDoNotSeeTheSphereBehind) {
 // front sphere's silhouette from the sphere behind (the test above is passed by the object-id test alone: with the
 // depth test removed from shaders/smooth_normals.frag it still passed).
 TEST(Smoothing, TheTapsDoNotCrossADepthStepWithinOneObject) {
-  const auto package = test::sphere_package(7);
-  GlContext context;
-  VoxelObject object(package);
-  RenderSettings settings = test::test_settings(kSize, RenderMode::ssbvb, 7);
-  settings.smooth_max = 4;
-  settings.smooth_min_distance = 100;
-  Scene front, both;
-  front.voxels.push_back(instance_of(object, at(-0.4, 0, 0.5), 1));
-  both = front;
-  both.voxels.push_back(instance_of(object, at(1.0, 0.3, -2.0), 1));
-  const SmoothingChange c = change_of_object_1(
-      front, both, settings, test::looking_at({0, 0, 4.5}, {0, 0, 0}), [](const FrameImages& f, int x, int y) {
-        const float depth = f.depth[std::size_t(y) * f.width + x];
-        return any_within(f, x, y, 5, [&](std::size_t j) { return f.coverage[j] != 0 && f.depth[j] > depth + 1.0f; });
-      });
+  const SmoothingChange c = front_sphere_change(1, [](const FrameImages& f, int x, int y) {
+    const float depth = f.depth[std::size_t(y) * f.width + x];
+    return any_within(f, x, y, 5, [&](std::size_t j) { return f.coverage[j] != 0 && f.depth[j] > depth + 1.0f; });
+  });
   EXPECT_GT(c.pixels, 3000u);
   EXPECT_GT(c.near_others, 100u) << "the scene must put the sphere behind within the taps' reach";
   EXPECT_EQ(c.changed, 0u) << "worst " << c.worst_degrees << " degrees";

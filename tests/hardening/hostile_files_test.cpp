@@ -304,23 +304,27 @@ TEST(HostileFiles, EveryGltfAndDracoFuzzRegressionInputIsAMeshOrAVxpError) {
   EXPECT_GT(inputs, 0);
 }
 
+// The error of importing the glTF regression input `regression` (tests/fuzz/regressions/gltf) written as `name`;
+// it must name the file.
+std::string gltf_regression_error(const std::string& name, const std::string& regression) {
+  const fs::path path = scratch_dir() / name;
+  write_file(path, read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf" / regression));
+  const std::string message = error_of([&] { import_mesh(path); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  return message;
+}
+
 // The bufferView of a GLB's image ran past its buffer, and Debian's tinygltf handed its bytes over unchecked (an
 // out-of-bounds read; found by fuzz_mesh_gltf): refused, naming the image and the view.
 TEST(HostileFiles, AGlbImageWhoseBufferViewPassesItsBufferIsRefusedNamingTheView) {
-  const fs::path path = scratch_dir() / "image.glb";
-  write_file(path, read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf/glb-image-view-past-its-buffer"));
-  const std::string message = error_of([&] { import_mesh(path); });
-  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  const std::string message = gltf_regression_error("image.glb", "glb-image-view-past-its-buffer");
   EXPECT_NE(message.find("reaches past the end of its buffer"), std::string::npos) << message;
 }
 
 // A GLB whose index accessor holds floats (componentType 5126): each index was a float cast to uint32, undefined
 // behaviour for 7.2e22 (found by fuzz_mesh_gltf): refused, naming the primitive and the component type.
 TEST(HostileFiles, AGltfIndexAccessorOfFloatsIsRefusedNamingItsComponentType) {
-  const fs::path path = scratch_dir() / "float-indices.glb";
-  write_file(path, read_file(fs::path(VXP_SOURCE_DIR) / "tests/fuzz/regressions/gltf/indices-float-accessor"));
-  const std::string message = error_of([&] { import_mesh(path); });
-  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  const std::string message = gltf_regression_error("float-indices.glb", "indices-float-accessor");
   EXPECT_NE(message.find("mesh 0 primitive 0"), std::string::npos) << message;
   EXPECT_NE(message.find("indices are of component type 5126"), std::string::npos) << message;
 }
